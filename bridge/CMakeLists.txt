@@ -1,0 +1,16 @@
+# The engine, configuration, recorder, report, control and the CLI commands; main.cpp is the thin shell.
+find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+file(GLOB_RECURSE HILGATE_BRIDGE_SOURCES CONFIGURE_DEPENDS *.cpp)
+list(REMOVE_ITEM HILGATE_BRIDGE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+add_library(hilgate_bridge STATIC ${HILGATE_BRIDGE_SOURCES})
+target_link_libraries(hilgate_bridge
+  PUBLIC hilgate_drivers hilgate_models hilgate_protocol fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
+         PkgConfig::TOMLPP
+  PRIVATE hilgate_warnings)
+target_compile_definitions(hilgate_bridge PUBLIC HILGATE_VERSION_STRING="${PROJECT_VERSION}")
+
+add_executable(hilgate main.cpp)
+target_link_libraries(hilgate PRIVATE hilgate_bridge hilgate_warnings)
+set_target_properties(hilgate PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,54 @@
+#include "bridge/cli/command.hpp"
+
+#include <CLI/CLI.hpp>
+#include <array>
+#include <iostream>
+
+namespace hilgate::cli {
+
+// One declaration and one table row per command; the manuals live beside each command's code.
+int run_a429(int argc, char** argv);
+std::string a429_manual();
+int run_emulate(int argc, char** argv);
+std::string emulate_manual();
+int run_monitor(int argc, char** argv);
+std::string monitor_manual();
+
+namespace {
+const std::array kCommands{
+    Command{"a429", "encode and decode ARINC-429 words through the label database", a429_manual, run_a429},
+    Command{"emulate", "run an emulated sensor / converter on a real or virtual bus", emulate_manual, run_emulate},
+    Command{"monitor", "live table of a bus: rates, values, error counters", monitor_manual, run_monitor},
+};
+}  // namespace
+
+std::span<const Command> commands() { return kCommands; }
+
+const Command* find_command(std::string_view name) {
+    for (const auto& command : kCommands)
+        if (command.name == name) return &command;
+    return nullptr;
+}
+
+bool parse(CLI::App& app, int argc, char** argv, const std::string& manual) {
+    app.set_help_flag();  // --help shows the manual, not CLI11's generated text
+    bool help = false;
+    app.add_flag("-h,--help", help, "show the manual");
+    app.allow_extras(false);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        if (help) {
+            std::cout << manual;
+            return false;
+        }
+        throw UsageError(e.what());
+    }
+    if (help) {
+        std::cout << manual;
+        return false;
+    }
+    return true;
+}
+
+}  // namespace hilgate::cli

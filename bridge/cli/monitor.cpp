@@ -1,0 +1,24 @@
+// `hilgate monitor <bus>`: a live table of what a bus carries, with rates, decoded values and error counters.
+// One row per bus; each bus implements its entry in bridge/cli/monitor_<bus>.cpp.
+#include <vector>
+
+#include "bridge/cli/command.hpp"
+#include "bridge/cli/subcommand.hpp"
+
+namespace hilgate::cli {
+
+namespace {
+// One row per bus: {"a429", "...", run_monitor_a429}, with the function declared above the table.
+const std::vector<Subcommand> kMonitor{};
+}  // namespace
+
+int run_monitor(int argc, char** argv) { return dispatch("monitor", kMonitor, argc, argv); }
+std::string monitor_manual() {
+    return manual_with_table(
+    "hilgate monitor <bus> [options]\n\n"
+    "Shows a live terminal table of a bus: per label / identifier the count, rate, interval against its\n"
+    "limits, the last value in engineering units and every error counter. --json streams the same data.\n",
+        kMonitor);
+}
+
+}  // namespace hilgate::cli

@@ -1,0 +1,62 @@
+// hilgate: the thin shell over the command table in bridge/cli.
+#include <cstring>
+#include <exception>
+#include <iostream>
+#include <string_view>
+
+#include "bridge/cli/command.hpp"
+
+namespace {
+
+void print_overview() {
+    std::cout << "hilgate " << HILGATE_VERSION_STRING
+              << " - hardware-in-the-loop sensor gateway\n\nusage: hilgate <command> [args...]\n\ncommands:\n";
+    for (const auto& command : hilgate::cli::commands()) {
+        std::cout << "  " << command.name;
+        for (std::size_t pad = command.name.size(); pad < 12; ++pad) std::cout << ' ';
+        std::cout << command.summary << '\n';
+    }
+    std::cout << "  help        this list; `hilgate help <command>` shows a command's manual\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    using namespace hilgate::cli;
+    if (argc < 2) {
+        print_overview();
+        return 2;
+    }
+    const std::string_view name = argv[1];
+    if (name == "help" || name == "--help" || name == "-h") {
+        if (argc < 3) {
+            print_overview();
+            return 0;
+        }
+        const Command* command = find_command(argv[2]);
+        if (!command) {
+            std::cerr << "hilgate: no command '" << argv[2] << "' (see `hilgate help`)\n";
+            return 2;
+        }
+        std::cout << command->manual();
+        return 0;
+    }
+    if (name == "--version") {
+        std::cout << "hilgate " << HILGATE_VERSION_STRING << '\n';
+        return 0;
+    }
+    const Command* command = find_command(name);
+    if (!command) {
+        std::cerr << "hilgate: no command '" << name << "' (see `hilgate help`)\n";
+        return 2;
+    }
+    try {
+        return command->run(argc - 1, argv + 1);
+    } catch (const UsageError& e) {
+        std::cerr << "hilgate " << name << ": " << e.what() << '\n';
+        return 2;
+    } catch (const std::exception& e) {
+        std::cerr << "hilgate " << name << ": " << e.what() << '\n';
+        return 2;
+    }
+}

@@ -1,0 +1,14 @@
+# Every tests/integration/*_test.sh and *_test.py is one CTest test; it finds the binary in $HILGATE.
+file(GLOB HILGATE_INTEGRATION_TESTS CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/*_test.sh ${CMAKE_CURRENT_SOURCE_DIR}/*_test.py)
+foreach(script ${HILGATE_INTEGRATION_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  if(script MATCHES "\\.py$")
+    add_test(NAME integration.${name} COMMAND python3 ${script})
+  else()
+    add_test(NAME integration.${name} COMMAND bash ${script})
+  endif()
+  set_tests_properties(integration.${name} PROPERTIES
+    ENVIRONMENT "HILGATE=$<TARGET_FILE:hilgate>;HILGATE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HILGATE_BUILD_DIR=${CMAKE_BINARY_DIR}"
+    TIMEOUT 300)
+endforeach()
