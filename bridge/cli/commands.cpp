@@ -11,6 +11,8 @@ int run_a429(int argc, char** argv);
 std::string a429_manual();
 int run_emulate(int argc, char** argv);
 std::string emulate_manual();
+int run_gpio(int argc, char** argv);
+std::string gpio_manual();
 int run_monitor(int argc, char** argv);
 std::string monitor_manual();
 
@@ -18,6 +20,7 @@ namespace {
 const std::array kCommands{
     Command{"a429", "encode and decode ARINC-429 words through the label database", a429_manual, run_a429},
     Command{"emulate", "run an emulated sensor / converter on a real or virtual bus", emulate_manual, run_emulate},
+    Command{"gpio", "GPIO discretes: list chips and lines, get, set, watch edges", gpio_manual, run_gpio},
     Command{"monitor", "live table of a bus: rates, values, error counters", monitor_manual, run_monitor},
 };
 }  // namespace
