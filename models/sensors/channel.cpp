@@ -1,0 +1,148 @@
+#include "models/sensors/channel.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "models/truth/wgs84.hpp"
+
+namespace hilgate::models {
+
+Channel::Channel(ChannelErrors errors, ChannelDynamics dynamics, Wrap wrap, std::uint64_t seed)
+    : errors_(errors),
+      dynamics_(dynamics),
+      wrap_(wrap),
+      rng_(seed),
+      bias_(errors.bias_sigma, errors.bias_interval_s),
+      bias_rel_(errors.bias_percent / 100.0, errors.bias_interval_s),
+      markov_(errors.markov_sigma, errors.markov_tau_s),
+      lag_ref_(dynamics.time_constant_s),
+      lag_real_(dynamics.time_constant_s),
+      link_ref_(dynamics.omega_radps, dynamics.zeta),
+      link_real_(dynamics.omega_radps, dynamics.zeta) {}
+
+void Channel::set_time_constant(double time_constant_s) {
+    if (time_constant_s == dynamics_.time_constant_s) return;
+    dynamics_.time_constant_s = time_constant_s;
+    lag_ref_.set_time_constant(time_constant_s);
+    lag_real_.set_time_constant(time_constant_s);
+    gain_dt_ = -1.0;
+}
+
+void Channel::set_second_order(double omega_radps, double zeta) {
+    if (omega_radps == dynamics_.omega_radps && zeta == dynamics_.zeta) return;
+    dynamics_.omega_radps = omega_radps;
+    dynamics_.zeta = zeta;
+    link_ref_.set_dynamics(omega_radps, zeta);
+    link_real_.set_dynamics(omega_radps, zeta);
+    gain_dt_ = -1.0;
+}
+
+double Channel::noise_input_scale(double dt_s) {
+    if (dt_s == gain_dt_) return noise_scale_;
+    gain_dt_ = dt_s;
+    double gain = 1.0;
+    if (dynamics_.kind == LinkKind::first_order && dynamics_.time_constant_s > 0.0)
+        gain = lag_noise_gain(lag_real_.pole(dt_s));
+    else if (dynamics_.kind == LinkKind::second_order)
+        gain = second_order_noise_gain(link_real_, dt_s);
+    noise_scale_ = gain > 0.0 ? 1.0 / std::sqrt(gain) : 1.0;
+    return noise_scale_;
+}
+
+double Channel::wrap(double deg) const {
+    switch (wrap_) {
+        case Wrap::deg360: return wgs84::wrap_360(deg);
+        case Wrap::deg180: return wgs84::wrap_180(deg);
+        case Wrap::none: break;
+    }
+    return deg;
+}
+
+void Channel::step(double truth, double dt_s) {
+    // Angles are followed unwrapped so a lag does not sweep through 0/360.
+    if (wrap_ != Wrap::none && started_) truth = last_truth_ + wgs84::wrap_180(truth - last_truth_);
+    last_truth_ = truth;
+    const double magnitude = std::abs(truth);
+    const double constant = bias_.step(dt_s, rng_) + bias_rel_.step(dt_s, rng_) * magnitude;
+    const double slow = markov_.step(dt_s, rng_);
+    const double noise_sigma = errors_.noise_sigma + errors_.noise_percent / 100.0 * magnitude;
+    const double bias_total = std::hypot(errors_.bias_sigma, errors_.bias_percent / 100.0 * magnitude);
+    sigma_ = std::sqrt(bias_total * bias_total + errors_.markov_sigma * errors_.markov_sigma +
+                       noise_sigma * noise_sigma);
+    double ref = truth;
+    double real = truth;
+    switch (dynamics_.kind) {
+        case LinkKind::none:
+            real = truth + constant + slow + (noise_sigma > 0.0 ? rng_.normal(noise_sigma) : 0.0);
+            break;
+        case LinkKind::pulse:
+            since_pulse_s_ += dt_s;
+            // Between reply pulses the output (and its reference) holds the last pulse's value.
+            if (started_ && since_pulse_s_ < dynamics_.pulse_period_s) return;
+            since_pulse_s_ = started_ ? std::fmod(since_pulse_s_, dynamics_.pulse_period_s) : 0.0;
+            real = truth + constant + slow + (noise_sigma > 0.0 ? rng_.normal(noise_sigma) : 0.0);
+            break;
+        case LinkKind::first_order: {
+            const double w = noise_sigma > 0.0 ? rng_.normal(noise_sigma * noise_input_scale(dt_s)) : 0.0;
+            ref = lag_ref_.step(truth, dt_s);
+            if (!lag_real_.primed()) lag_real_.reset(truth + constant + slow);
+            real = lag_real_.step(truth + constant + slow + w, dt_s);
+            break;
+        }
+        case LinkKind::second_order: {
+            const double w = noise_sigma > 0.0 ? rng_.normal(noise_sigma * noise_input_scale(dt_s)) : 0.0;
+            ref = link_ref_.step(truth, dt_s);
+            if (!link_real_.primed()) link_real_.reset(truth + constant + slow);
+            real = link_real_.step(truth + constant + slow + w, dt_s);
+            break;
+        }
+    }
+    started_ = true;
+    reference_ = wrap(ref);
+    realisation_ = wrap(real);
+}
+
+void ChannelSensor::add_output(std::string name, std::string unit, const Channel& channel) {
+    outputs_.push_back({std::move(name), std::move(unit)});
+    channels_.push_back(channel);
+    available_.push_back(1);
+}
+
+double param(const Params& p, std::string_view name) {
+    const auto it = p.find(name);
+    if (it == p.end()) throw std::invalid_argument("internal: parameter '" + std::string(name) + "' not declared");
+    return it->second;
+}
+
+ChannelErrors channel_errors(const Params& p, std::string_view prefix, std::string_view unit) {
+    auto get = [&](std::string_view key, double fallback) {
+        std::string name = std::string(prefix) + std::string(key);
+        if (!key.ends_with("_s") && !key.ends_with("percent")) name += unit;
+        const auto it = p.find(name);
+        return it == p.end() ? fallback : it->second;
+    };
+    ChannelErrors e;
+    e.bias_sigma = get("bias_sigma", 0.0);
+    e.bias_percent = get("bias_percent", 0.0);
+    e.bias_interval_s = get("bias_interval_s", 0.0);
+    e.markov_sigma = get("markov_sigma", 0.0);
+    e.markov_tau_s = get("markov_tau_s", 300.0);
+    e.noise_sigma = get("noise_sigma", 0.0);
+    e.noise_percent = get("noise_percent", 0.0);
+    return e;
+}
+
+ChannelDynamics lag_or_pulse(double time_constant_s, double pulse_rate_hz) {
+    ChannelDynamics d;
+    if (pulse_rate_hz > 0.0) {
+        d.kind = LinkKind::pulse;
+        d.pulse_period_s = 1.0 / pulse_rate_hz;
+    } else {
+        d.kind = LinkKind::first_order;
+        d.time_constant_s = time_constant_s;
+    }
+    return d;
+}
+
+}  // namespace hilgate::models
