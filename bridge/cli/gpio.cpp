@@ -299,6 +299,7 @@ int watch(int argc, char** argv) {
                                             *debounce,
                                             {TriggerSpec{token, *edge}}});
     auto backend = make_libgpiod_v1_backend(common.dev_dir);
+    take(backend->open_chip(w.chip));  // a missing chip reads better without the per-line context
     const MonotonicClock clock;
     auto io = take(GpioIo::open(*backend, clock, config));
     WatchPrinter printer(w.chip, common.json);
