@@ -10,7 +10,7 @@ constexpr double kRho0_kgpm3 = 1.225;
 constexpr double kG0_mps2 = 9.80665;
 constexpr double kR_jpkgk = 287.05287;
 constexpr double kGamma = 1.4;
-constexpr double kA0_mps = 340.294;  // sqrt(gamma R T0)
+constexpr double kA0_mps = 340.293988026089;  // sqrt(gamma R T0)
 
 // Static pressure at a pressure (geopotential ISA) altitude.
 double pressure_pa(double pressure_altitude_m);

@@ -62,9 +62,9 @@ std::vector<Segment> FlightProfile::demo_segments() {
         {SegmentKind::takeoff_roll, 35.0, 80.0, 0.0, 0.0, 35.0},
         {SegmentKind::climb, 150.0, 120.0, 10.0, 0.0, 20.0},
         level_turn(90.0, 25.0, 120.0),
-        {SegmentKind::cruise, 150.0, 150.0, 0.0, 0.0, 15.0},
+        {SegmentKind::cruise, 150.0, 150.0, 0.0, 0.0, 8.0},
         level_turn(-180.0, 30.0, 150.0),
-        {SegmentKind::descent, 120.0, 110.0, -8.0, 0.0, 15.0},
+        {SegmentKind::descent, 120.0, 110.0, -8.0, 0.0, 8.0},
         {SegmentKind::approach, 90.0, 70.0, -3.0, 0.0, 15.0},
     };
 }

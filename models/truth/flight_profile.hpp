@@ -25,7 +25,8 @@ struct Segment {
 };
 
 // A level turn of heading_change_deg (positive right) at a bank angle: duration = change / rate,
-// rate = g tan(bank) / V (coordinated turn).
+// rate = g tan(bank) / V (coordinated turn). The change is exact when the next segment's transition_s equals
+// this one's (the roll-in inside the turn balances the roll-out inside the next segment).
 Segment level_turn(double heading_change_deg, double bank_deg, double speed_mps, double transition_s = 8.0);
 
 struct ProfileSettings {

@@ -98,7 +98,8 @@ double wrap_pi(double a) {
 
 double wrap_two_pi(double a) {
     a = std::fmod(a, 2.0 * kPi);
-    return a < 0.0 ? a + 2.0 * kPi : a;
+    if (a < 0.0) a += 2.0 * kPi;
+    return a >= 2.0 * kPi ? 0.0 : a;
 }
 
 double wrap_360(double deg) {
