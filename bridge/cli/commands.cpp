@@ -9,19 +9,31 @@ namespace hilgate::cli {
 // One declaration and one table row per command; the manuals live beside each command's code.
 int run_a429(int argc, char** argv);
 std::string a429_manual();
+int run_run(int argc, char** argv);
+std::string run_manual();
+int run_demo(int argc, char** argv);
+std::string demo_manual();
+int run_check(int argc, char** argv);
+std::string check_manual();
 int run_emulate(int argc, char** argv);
 std::string emulate_manual();
 int run_gpio(int argc, char** argv);
 std::string gpio_manual();
 int run_monitor(int argc, char** argv);
 std::string monitor_manual();
+int run_ports(int argc, char** argv);
+std::string ports_manual();
 
 namespace {
 const std::array kCommands{
+    Command{"run", "run a bench: validate, correct, inject faults, republish", run_manual, run_run},
+    Command{"demo", "the built-in default bench on virtual buses (no hardware)", demo_manual, run_demo},
+    Command{"check", "validate a configuration without opening devices", check_manual, run_check},
     Command{"a429", "encode and decode ARINC-429 words through the label database", a429_manual, run_a429},
     Command{"emulate", "run an emulated sensor / converter on a real or virtual bus", emulate_manual, run_emulate},
     Command{"gpio", "GPIO discretes: list chips and lines, get, set, watch edges", gpio_manual, run_gpio},
     Command{"monitor", "live table of a bus: rates, values, error counters", monitor_manual, run_monitor},
+    Command{"ports", "list serial ports with their USB VID:PID and serial number", ports_manual, run_ports},
 };
 }  // namespace
 

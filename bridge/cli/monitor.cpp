@@ -7,9 +7,15 @@
 
 namespace hilgate::cli {
 
+int run_monitor_a429(int argc, char** argv);
+int run_monitor_can(int argc, char** argv);
+
 namespace {
 // One row per bus: {"a429", "...", run_monitor_a429}, with the function declared above the table.
-const std::vector<Subcommand> kMonitor{};
+const std::vector<Subcommand> kMonitor{
+    {"a429", "serial ARINC-429 converter: per label/SDI rates, intervals, values, errors", run_monitor_a429},
+    {"can", "SocketCAN bus: per-id rates, DLC, CANaerospace/DBC values, message-code errors", run_monitor_can},
+};
 }  // namespace
 
 int run_monitor(int argc, char** argv) { return dispatch("monitor", kMonitor, argc, argv); }
