@@ -83,7 +83,7 @@ tl::expected<void, LogError> parse_payload(std::string_view s, CanFrame& f) {
         const int flags = hex_value(s[1]);
         if (flags < 0) return tl::unexpected(LogError::bad_flags);
         f.fd = true;
-        f.fd_flags = static_cast<std::uint8_t>(flags & (kFdBitRateSwitch | kFdErrorStateIndicator));
+        f.fd_flags = static_cast<std::uint8_t>(flags);  // the whole nibble, as candump prints it
         const int n = parse_data(s.substr(2), f, kFdMaxLen);
         if (n < 0) return tl::unexpected(LogError::bad_data);
         if (!valid_fd_len(static_cast<std::uint8_t>(n))) return tl::unexpected(LogError::bad_length);

@@ -16,6 +16,7 @@ inline constexpr std::uint8_t kFdMaxLen = 64;
 // CAN FD flags (the kernel's CANFD_BRS / CANFD_ESI values, also the candump `##<flag>` nibble).
 inline constexpr std::uint8_t kFdBitRateSwitch = 0x01;
 inline constexpr std::uint8_t kFdErrorStateIndicator = 0x02;
+inline constexpr std::uint8_t kFdFrameFormat = 0x04;  // CANFD_FDF: newer kernels mark FD frames with it
 
 struct CanFrame {
     std::uint32_t id = 0;  // 11 or 29 bits; for an error frame the kernel's CAN_ERR_* class bits
@@ -23,7 +24,7 @@ struct CanFrame {
     bool rtr = false;
     bool fd = false;
     bool error = false;
-    std::uint8_t fd_flags = 0;  // kFdBitRateSwitch | kFdErrorStateIndicator, FD only
+    std::uint8_t fd_flags = 0;  // kFdBitRateSwitch | kFdErrorStateIndicator | kFdFrameFormat, FD only
     std::uint8_t len = 0;       // payload bytes: 0..8 classic (requested length for RTR), 0..64 FD
     std::array<std::uint8_t, kFdMaxLen> data{};
     std::int64_t timestamp_ns =

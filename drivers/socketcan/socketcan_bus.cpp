@@ -146,7 +146,7 @@ bool SocketCanBus::convert(std::size_t i, CanFrame& out) {
         }
     }
     out.fd = msgs_[i].msg_len == CANFD_MTU;
-    out.fd_flags = out.fd ? static_cast<std::uint8_t>(k.flags & (CANFD_BRS | CANFD_ESI)) : 0;
+    out.fd_flags = out.fd ? static_cast<std::uint8_t>(k.flags & 0x0F) : 0;
     out.error = (k.can_id & CAN_ERR_FLAG) != 0;
     out.extended = !out.error && (k.can_id & CAN_EFF_FLAG) != 0;
     out.rtr = (k.can_id & CAN_RTR_FLAG) != 0;

@@ -1,0 +1,90 @@
+#!/bin/bash
+# hilgate against independent peers on real vcan: can-utils (cangen, candump, canplayer) and python-can.
+set -euo pipefail
+: "${HILGATE:?}" "${HILGATE_CAN_FORWARD:?bench_can_forward not built}" "${HILGATE_SOURCE_DIR:?}"
+T="$(mktemp -d)"
+PY=/usr/bin/python3
+pass() { echo "PASS: $*"; }
+frames() { awk '{print $3}' "$1"; }  # the ID#DATA column of a candump log
+stop() { kill -INT "$@" 2>/dev/null || true; wait "$@" 2>/dev/null || true; }
+
+# 1. cangen -> hilgate (monitor --log) and candump side by side: the same frames with the same kernel timestamps.
+"$HILGATE" monitor can vcan0 --json --duration 6 --log "$T/hg.log" > "$T/mon.json" &
+mon=$!
+candump -L vcan0 > "$T/cd.log" &
+cd_pid=$!
+sleep 1
+cangen vcan0 -n 400 -g 1 -L 8
+cangen vcan0 -n 100 -g 1 -e
+cangen vcan0 -n 100 -g 1 -f
+cangen vcan0 -n 50 -g 1 -R
+sleep 0.5
+stop $cd_pid
+wait $mon
+[[ "$(wc -l < "$T/cd.log")" == 650 ]] || { echo "candump saw $(wc -l < "$T/cd.log") frames, not 650"; exit 1; }
+diff "$T/cd.log" "$T/hg.log" > "$T/diff" || { head "$T/diff"; echo "FAIL: hilgate's log differs from candump -L"; exit 1; }
+$PY - "$T/mon.json" <<'PY'
+import json, sys
+last = [json.loads(l) for l in open(sys.argv[1])][-1]
+assert last.get("final"), last
+assert sum(r["count"] for r in last["ids"]) == 650, last["counters"]
+assert last["counters"]["rx_dropped"] == 0 and last["state"] == "error-active"
+PY
+pass "cangen -> hilgate monitor: 650 frames, log identical to candump -L (ids, data, kernel timestamps)"
+
+# 2. hilgate's recording replays through canplayer unchanged (onto vcan1, recorded by candump).
+candump -L vcan1 > "$T/replay.log" &
+cd_pid=$!
+sleep 0.5
+canplayer -I "$T/hg.log" vcan1=vcan0
+sleep 0.5
+stop $cd_pid
+diff <(frames "$T/hg.log") <(frames "$T/replay.log") > /dev/null || { echo "FAIL: replay differs"; exit 1; }
+pass "hilgate's candump-format recording replays through canplayer frame for frame"
+
+# 3. canplayer replays a hand-made CANaerospace log into hilgate: values, names and message-code errors.
+"$HILGATE" monitor can vcan2 --canaerospace --json --duration 3 > "$T/canas.json" &
+mon=$!
+sleep 1
+canplayer -I "$HILGATE_SOURCE_DIR/tests/vm/data/canaerospace.log" vcan2=can0
+wait $mon
+$PY - "$T/canas.json" <<'PY'
+import json, sys
+last = [json.loads(l) for l in open(sys.argv[1])][-1]
+ids = {r["id"]: r for r in last["ids"]}
+assert ids["13B"]["values"] == {"indicated_airspeed": 51.5} and ids["13B"]["unit"] == "m/s", ids["13B"]
+assert ids["13B"]["count"] == 4 and ids["13B"]["lost"] == 1 and ids["13B"]["repeated"] == 0
+assert ids["141"]["values"] == {"heading_angle": 90.25} and ids["141"]["repeated"] == 1 and ids["141"]["lost"] == 0
+assert ids["142"]["values"] == {"standard_altitude": 1000.0}
+assert ids["42E"]["values"] == {"radio_height": 152.5} and ids["42E"]["node_id"] == 10
+assert ids["7E0"]["decode_errors"] == 1 and ids["7E0"]["values"] == {}
+PY
+pass "canplayer -> hilgate --canaerospace: values, units, 1 lost and 1 repeated frame counted"
+
+# 4. cangen -> hilgate's forwarder (SocketCanBus in and out) -> candump: every frame, in order.
+"$HILGATE_CAN_FORWARD" --forward vcan0:vcan1 --raw --duration 4 > "$T/fwd.json" &
+fwd=$!
+candump -L vcan0 vcan1 > "$T/both.log" &
+cd_pid=$!
+sleep 1
+cangen vcan0 -n 500 -g 1 -f -b
+cangen vcan0 -n 500 -g 1 -e
+sleep 0.5
+stop $cd_pid
+wait $fwd
+diff <(awk '$2=="vcan0"{print $3}' "$T/both.log") <(awk '$2=="vcan1"{print $3}' "$T/both.log") > /dev/null ||
+    { echo "FAIL: forwarded frames differ"; exit 1; }
+[[ "$(awk '$2=="vcan1"' "$T/both.log" | wc -l)" == 1000 ]] || { echo "FAIL: not 1000 frames forwarded"; exit 1; }
+pass "cangen -> SocketCanBus forwarder -> candump: 1000 FD/extended frames in order"
+
+# 5. python-can as an independent sender and receiver, through the CANaerospace decode -> republish path.
+"$HILGATE_CAN_FORWARD" --forward vcan2:vcan3 --node-id 77 --duration 5 > "$T/canas_fwd.json" &
+fwd=$!
+"$HILGATE" monitor can vcan2 --duration 4 --log "$T/py.log" --json > /dev/null &
+mon=$!
+sleep 1
+$PY "$HILGATE_SOURCE_DIR/tests/vm/can_python_peer.py" vcan2 vcan3 "$T/py_expected.txt"
+wait $mon $fwd
+diff "$T/py_expected.txt" <(frames "$T/py.log") || { echo "FAIL: hilgate recorded other frames than python-can sent"; exit 1; }
+pass "python-can -> hilgate: recorded frames match python's own rendering; republished values and codes checked"
+rm -rf "$T"
