@@ -1,6 +1,7 @@
 // `hilgate monitor a429 PORT`: a live table of what a serial ARINC-429 converter receives.
 #include <fmt/format.h>
 #include <poll.h>
+#include <termios.h>
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 
@@ -195,6 +196,7 @@ int run_monitor_a429(int argc, char** argv) {
         throw UsageError("no labels for equipment '" + equipment + "'");
     auto first = serial::open_serial(path, settings, backend);
     if (!first) throw UsageError(first.error().message);
+    ::tcflush((*first)->fd(), TCIFLUSH);  // show live traffic, not what queued up before we started
     bool first_used = false;
     serial::ReconnectingStream port(
         path, [&]() -> tl::expected<std::unique_ptr<serial::ByteStream>, serial::IoError> {

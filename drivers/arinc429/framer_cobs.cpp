@@ -31,9 +31,9 @@ void CobsTimestampFramer::feed(std::span<const std::byte> bytes, WordSink& sink)
             frame_[length_++] = b;
             continue;
         }
-        if (!overflow_ && synced_) {
+        if (!overflow_) {
             overflow_ = true;
-            ++counters_.overruns;
+            if (synced_) ++counters_.overruns;
         }
         ++counters_.garbage_bytes;
     }
@@ -47,13 +47,12 @@ void CobsTimestampFramer::end_of_frame(WordSink& sink) {
     overflow_ = false;
     synced_ = true;
     if (length == 0) return;  // back-to-back delimiters are idle fill
-    if (!synced || overflow) {
-        counters_.garbage_bytes += length;
-        return;
-    }
     std::array<std::uint8_t, kRecordBytes> record{};
-    if (length != kStuffedBytes || cobs::decode({frame_.data(), length}, record) != kRecordBytes) {
-        ++counters_.framing_errors;
+    const bool decoded =
+        !overflow && length == kStuffedBytes && cobs::decode({frame_.data(), length}, record) == kRecordBytes;
+    if (!decoded) {
+        // Before the first delimiter a short frame is one we joined half-way: garbage, not a framing error.
+        if (synced && !overflow) ++counters_.framing_errors;
         counters_.garbage_bytes += length;
         return;
     }

@@ -26,7 +26,8 @@ class CobsTimestampFramer final : public Framer {
 
     std::array<std::uint8_t, kStuffedBytes> frame_{};
     std::size_t length_ = 0;
-    bool synced_ = false;    // a delimiter has been seen; bytes before it are a cut frame, not an error
+    bool synced_ =
+        false;  // a delimiter has been seen; a bad frame before it was cut by our start, not an error
     bool overflow_ = false;  // current frame ran past kStuffedBytes; skip to the next delimiter
 };
 

@@ -104,6 +104,17 @@ TEST_CASE("cobs: bytes before the first delimiter are a cut frame, counted as ga
     CHECK(f->counters().framing_errors == 0);
 }
 
+TEST_CASE("cobs: a whole first frame needs no leading delimiter") {
+    auto f = framer("cobs");
+    const auto got = run(*f, bytes({0x09, 0x56, 0x34, 0x12, 0x80, 0xC1, 0x40, 0x7E, 0xE5, 0x00}));
+    REQUIRE(got.size() == 1);
+    CHECK(got[0].word == kAlt);
+    CHECK(f->counters().garbage_bytes == 0);
+    auto g = framer("cobs");  // joined a runaway frame: its first 9 bytes must not pass for a record
+    CHECK(run(*g, bytes({0x09, 0x56, 0x34, 0x12, 0x80, 0xC1, 0x40, 0x7E, 0xE5, 0x11, 0x00})).empty());
+    CHECK(g->counters().garbage_bytes == 10);
+}
+
 TEST_CASE("cobs: garbage inside a frame loses that frame only and is counted") {
     const auto good = bytes({0x09, 0x56, 0x34, 0x12, 0x80, 0xC1, 0x40, 0x7E, 0xE5, 0x00});
     const auto short_frame = bytes({0x05, 0x11, 0x22, 0x00});  // 3 bytes: wrong length
