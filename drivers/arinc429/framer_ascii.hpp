@@ -15,13 +15,13 @@ namespace hilgate::a429 {
 
 class AsciiLineFramer final : public Framer {
   public:
-    static constexpr std::size_t kMaxLineBytes = 40;  // longest valid line is 21 characters; room for blanks
+    static constexpr std::size_t kMaxLineBytes = 40;  // longest encoded line is 21 characters before CR LF
 
     explicit AsciiLineFramer(FramerOptions options = {}) : Framer(options) {}
     std::string_view name() const override { return "ascii"; }
     void feed(std::span<const std::byte> bytes, WordSink& sink) override;
     std::size_t encode(const ReceivedWord& word, std::span<std::byte> out) const override;
-    std::size_t max_frame_bytes() const override { return 21; }
+    std::size_t max_frame_bytes() const override { return 23; }  // "A E57E40C1 4294967295\r\n"
 
   private:
     void end_of_line(WordSink& sink);
