@@ -23,6 +23,10 @@ int run_monitor(int argc, char** argv);
 std::string monitor_manual();
 int run_ports(int argc, char** argv);
 std::string ports_manual();
+int run_simulate(int argc, char** argv);
+std::string simulate_manual();
+int run_gnss(int argc, char** argv);
+std::string gnss_manual();
 
 namespace {
 const std::array kCommands{
@@ -34,6 +38,10 @@ const std::array kCommands{
     Command{"gpio", "GPIO discretes: list chips and lines, get, set, watch edges", gpio_manual, run_gpio},
     Command{"monitor", "live table of a bus: rates, values, error counters", monitor_manual, run_monitor},
     Command{"ports", "list serial ports with their USB VID:PID and serial number", ports_manual, run_ports},
+    Command{"simulate", "run the truth and the sensor models offline into a CSV", simulate_manual,
+            run_simulate},
+    Command{"gnss", "solve a GNSS epoch: pseudoranges -> position, clock, velocity, DOPs", gnss_manual,
+            run_gnss},
 };
 }  // namespace
 

@@ -51,7 +51,22 @@ double elevation_rad(const Vec3& rx, const Vec3& sat) {
     return std::atan2(-ned[2], std::hypot(ned[0], ned[1]));
 }
 
-std::optional<Solution> solve(std::span<const Observation> obs, SolveError* error, const Vec3& initial) {
+namespace {
+// Satellite position and velocity as used in the equations, with the optional Earth-rotation correction.
+void satellite(const Observation& o, const Eigen::Vector4d& x, const SolveOptions& opt, Eigen::Vector3d& r,
+               Eigen::Vector3d& v) {
+    r = Eigen::Vector3d(o.position_m[0], o.position_m[1], o.position_m[2]);
+    v = Eigen::Vector3d(o.velocity_mps[0], o.velocity_mps[1], o.velocity_mps[2]);
+    if (!opt.earth_rotation) return;
+    const double theta = wgs84::kEarthRate_radps * (r - x.head<3>()).norm() / wgs84::kSpeedOfLight_mps;
+    const Eigen::Matrix3d rot = Eigen::AngleAxisd(-theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    r = rot * r;
+    v = rot * v;
+}
+}  // namespace
+
+std::optional<Solution> solve(std::span<const Observation> obs, SolveError* error, const Vec3& initial,
+                              SolveOptions options) {
     auto fail = [&](SolveError e) -> std::optional<Solution> {
         if (error) *error = e;
         return std::nullopt;
@@ -70,7 +85,9 @@ std::optional<Solution> solve(std::span<const Observation> obs, SolveError* erro
         normal.setZero();
         rhs.setZero();
         for (std::size_t i = 0; i < m; ++i) {
-            const Eigen::Vector3d d(obs[i].position_m[0] - x[0], obs[i].position_m[1] - x[1], obs[i].position_m[2] - x[2]);
+            Eigen::Vector3d rs, vs;
+            satellite(obs[i], x, options, rs, vs);
+            const Eigen::Vector3d d = rs - x.head<3>();
             const double range = d.norm();
             los[i] = d / range;
             const Eigen::Vector4d h(-los[i][0], -los[i][1], -los[i][2], 1.0);
@@ -88,7 +105,9 @@ std::optional<Solution> solve(std::span<const Observation> obs, SolveError* erro
     // Geometry and residuals at the solution.
     normal.setZero();
     for (std::size_t i = 0; i < m; ++i) {
-        const Eigen::Vector3d d(obs[i].position_m[0] - x[0], obs[i].position_m[1] - x[1], obs[i].position_m[2] - x[2]);
+        Eigen::Vector3d rs, vs;
+        satellite(obs[i], x, options, rs, vs);
+        const Eigen::Vector3d d = rs - x.head<3>();
         const double range = d.norm();
         los[i] = d / range;
         const Eigen::Vector4d h(-los[i][0], -los[i][1], -los[i][2], 1.0);
@@ -119,7 +138,8 @@ std::optional<Solution> solve(std::span<const Observation> obs, SolveError* erro
         // D_i' - e_i.v_i = -e_i.v + dD': linear in (v, dD').
         Eigen::Vector4d b = Eigen::Vector4d::Zero();
         for (std::size_t i = 0; i < m; ++i) {
-            const Eigen::Vector3d vs(obs[i].velocity_mps[0], obs[i].velocity_mps[1], obs[i].velocity_mps[2]);
+            Eigen::Vector3d rs, vs;
+            satellite(obs[i], x, options, rs, vs);
             const Eigen::Vector4d h(-los[i][0], -los[i][1], -los[i][2], 1.0);
             b += h * (obs[i].pseudorange_rate_mps - los[i].dot(vs));
         }

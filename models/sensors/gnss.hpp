@@ -62,9 +62,15 @@ struct Solution {
 enum class SolveError { too_few_satellites, too_many_satellites, singular_geometry, no_convergence };
 std::string_view to_string(SolveError e);
 
+struct SolveOptions {
+    // Sagnac term: each satellite position is rotated by Omega_E * (range / c) about the Earth's axis (its
+    // ECEF coordinates at transmission time expressed in the frame at reception). Off by default.
+    bool earth_rotation = false;
+};
+
 // Gauss-Newton for position and clock bias from `initial` (default: the Earth's centre), then the linear solution
 // for velocity and clock drift when every observation has a rate. No heap allocation.
 std::optional<Solution> solve(std::span<const Observation> observations, SolveError* error = nullptr,
-                              const Vec3& initial = {0.0, 0.0, 0.0});
+                              const Vec3& initial = {0.0, 0.0, 0.0}, SolveOptions options = {});
 
 }  // namespace hilgate::models::gnss
