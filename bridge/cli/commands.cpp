@@ -21,6 +21,8 @@ int run_gpio(int argc, char** argv);
 std::string gpio_manual();
 int run_monitor(int argc, char** argv);
 std::string monitor_manual();
+int run_modbus(int argc, char** argv);
+std::string modbus_manual();
 int run_ports(int argc, char** argv);
 std::string ports_manual();
 int run_simulate(int argc, char** argv);
@@ -37,6 +39,8 @@ const std::array kCommands{
     Command{"emulate", "run an emulated sensor / converter on a real or virtual bus", emulate_manual, run_emulate},
     Command{"gpio", "GPIO discretes: list chips and lines, get, set, watch edges", gpio_manual, run_gpio},
     Command{"monitor", "live table of a bus: rates, values, error counters", monitor_manual, run_monitor},
+    Command{"modbus", "poll Modbus devices (RTU/TCP) with the gateway's client: values, counters, jitter", modbus_manual,
+            run_modbus},
     Command{"ports", "list serial ports with their USB VID:PID and serial number", ports_manual, run_ports},
     Command{"simulate", "run the truth and the sensor models offline into a CSV", simulate_manual,
             run_simulate},
