@@ -4,7 +4,11 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 file(GLOB_RECURSE HILGATE_BRIDGE_SOURCES CONFIGURE_DEPENDS *.cpp)
 list(REMOVE_ITEM HILGATE_BRIDGE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-add_library(hilgate_bridge STATIC ${HILGATE_BRIDGE_SOURCES})
+# The demo bench is a data file (examples/demo.toml) compiled in, so `hilgate demo` needs no files.
+file(READ ${PROJECT_SOURCE_DIR}/examples/demo.toml HILGATE_DEMO_TOML)
+configure_file(demo_config.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/demo_config.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/demo.toml)
+add_library(hilgate_bridge STATIC ${HILGATE_BRIDGE_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/demo_config.cpp)
 target_link_libraries(hilgate_bridge
   PUBLIC hilgate_drivers hilgate_models hilgate_protocol fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
          PkgConfig::TOMLPP

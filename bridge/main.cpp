@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "bridge/cli/command.hpp"
+#include "bridge/config/config_error.hpp"
 
 namespace {
 
@@ -52,6 +53,9 @@ int main(int argc, char** argv) {
     }
     try {
         return command->run(argc - 1, argv + 1);
+    } catch (const hilgate::config::ConfigError& e) {
+        std::cerr << e.what() << '\n';  // file:line: message
+        return 2;
     } catch (const UsageError& e) {
         std::cerr << "hilgate " << name << ": " << e.what() << '\n';
         return 2;

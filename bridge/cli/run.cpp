@@ -1,0 +1,171 @@
+// `hilgate run CONFIG`, `hilgate demo`, `hilgate check CONFIG`: the bridge engine from the command line.
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <iostream>
+#include <unistd.h>
+
+#include "bridge/cli/command.hpp"
+#include "bridge/config/toml_reader.hpp"
+#include "bridge/engine/engine.hpp"
+#include "bridge/engine/status_view.hpp"
+#include "bridge/engine/summary.hpp"
+
+namespace hilgate::cli {
+
+extern const std::string_view kDemoToml;
+std::string run_manual();
+std::string demo_manual();
+std::string check_manual();
+
+namespace {
+
+struct EngineOptions {
+    double duration_s = -1;
+    double speed = -1;
+    bool no_status = false;
+    void add_to(CLI::App& app) {
+        app.add_option("--duration", duration_s, "simulation seconds to run (default: [bench] duration_s)");
+        app.add_option("--speed", speed, "simulation seconds per wall second (default: [bench] speed)");
+        app.add_flag("--no-status", no_status, "no live table; a one-line heartbeat every few seconds");
+    }
+};
+
+engine::Summary summarise(const engine::Engine& e) {
+    std::vector<std::string> models, names;
+    for (const auto& p : e.config().parameters) models.push_back(p.model), names.push_back(p.name);
+    return engine::summarise(e.campaign().windows(), e.events(), models, names, e.now_s(), 10.0);
+}
+
+// Runs the engine with a live status: a full-screen table on a terminal, a heartbeat line otherwise.
+int run_engine(const config::BridgeConfig& config, const EngineOptions& options, bool verdict_sets_exit) {
+    engine::RunOptions run;
+    run.duration_s = options.duration_s;
+    run.speed = options.speed;
+    engine::Engine e(config, run);
+    const bool tty = isatty(STDOUT_FILENO) && !options.no_status;
+    int beat = 0;
+    const int beat_every = std::max(1, static_cast<int>(config.bench.status_rate_hz * 5));
+    e.on_status([&] {
+        if (tty) std::cout << "\x1b[H\x1b[2J" << engine::status_table(e) << std::flush;
+        else if (++beat % beat_every == 0) std::cout << engine::status_line(e) << std::endl;
+    });
+    std::cerr << "hilgate: bench '" << config.bench.name << "' running";
+    if (config.bench.duration_s > 0 || options.duration_s > 0) std::cerr << " (Ctrl-C stops early)";
+    std::cerr << '\n';
+    for (const auto& p : e.a429_ports()) std::cerr << "  bus " << p->config().name << ": " << p->describe() << '\n';
+    e.run();
+    std::cout << (tty ? "\x1b[H\x1b[2J" : "") << engine::status_table(e) << '\n';
+    const auto summary = summarise(e);
+    std::cout << summary.text();
+    if (e.interrupted()) std::cout << "(stopped by signal at t = " << e.now_s() << " s)\n";
+    return verdict_sets_exit && !summary.passed() ? 1 : 0;
+}
+
+int run(int argc, char** argv) {
+    CLI::App app{"run a bench", "hilgate run"};
+    std::string path;
+    EngineOptions options;
+    app.add_option("CONFIG", path, "bench configuration (TOML)")->required();
+    options.add_to(app);
+    if (!parse(app, argc, argv, run_manual())) return 0;
+    const auto config = config::load_bridge_config(path);
+    return run_engine(config, options, false);
+}
+
+config::BridgeConfig demo_config() {
+    std::filesystem::create_directories("/tmp/hilgate-demo");
+    return config::parse_bridge_config(toml::parse(kDemoToml, std::string_view("<built-in demo.toml>")), "<built-in demo.toml>");
+}
+
+int demo(int argc, char** argv) {
+    CLI::App app{"run the built-in default bench", "hilgate demo"};
+    EngineOptions options;
+    bool print = false;
+    options.add_to(app);
+    app.add_flag("--print-config", print, "print the built-in configuration and exit");
+    if (!parse(app, argc, argv, demo_manual())) return 0;
+    if (print) {
+        std::cout << kDemoToml;
+        return 0;
+    }
+    return run_engine(demo_config(), options, true);
+}
+
+int check(int argc, char** argv) {
+    CLI::App app{"check a configuration", "hilgate check"};
+    std::string path;
+    app.add_option("CONFIG", path, "bench configuration (TOML)")->required();
+    if (!parse(app, argc, argv, check_manual())) return 0;
+    const auto config = config::load_bridge_config(path);
+    engine::RunOptions dry;
+    dry.open_devices = false;
+    const engine::Engine e(config, dry);
+    std::cout << path << ": OK: " << config.buses.size() << " buses, " << config.parameters.size() << " parameters, "
+              << e.campaign().windows().size() << " faults\n";
+    return 0;
+}
+
+}  // namespace
+
+int run_run(int argc, char** argv) { return run(argc, argv); }
+int run_demo(int argc, char** argv) { return demo(argc, argv); }
+int run_check(int argc, char** argv) { return check(argc, argv); }
+
+std::string run_manual() {
+    return R"(hilgate run - run a bench: read sensors, validate against the models, correct, fault, republish
+
+SYNOPSIS
+  hilgate run CONFIG [--duration S] [--speed X] [--no-status]
+
+DESCRIPTION
+  Opens every bus of CONFIG, steps the truth source and the sensor models, and for every parameter:
+  decodes the measurement, compares it with its model's reference (residual, test ratio r^2/(k^2 sigma^2),
+  health OK/SUSPECT/FAILED), removes the learnt bias, substitutes the reference when FAILED, applies the
+  fault campaign and republishes on the configured buses. On a terminal a live table shows every
+  parameter and bus counter; otherwise a heartbeat line is printed every few seconds. At the end (the
+  [bench] duration, or Ctrl-C / SIGTERM) the final table and the fault/detection summary are printed.
+
+  Modes are configuration: emulated buses (emulate = true) make a simulation; sources without publish
+  make a validation run; sources with publish make a man-in-the-middle gateway.
+  See examples/demo.toml (also `hilgate demo --print-config`) for every section.
+
+EXIT STATUS
+  0 the run ended; 2 the configuration is wrong (file:line: message) or a device cannot be opened.
+)";
+}
+
+std::string demo_manual() {
+    return R"(hilgate demo - the built-in default bench, no hardware needed
+
+SYNOPSIS
+  hilgate demo [--duration S] [--speed X] [--no-status] [--print-config]
+
+DESCRIPTION
+  Creates virtual ARINC-429 buses (ptys under /tmp/hilgate-demo/), plays air data, barometric and radio
+  altimeters, heading system, Doppler, GNSS and INS from the sensor models along the built-in flight
+  (take-off, climb, turns, cruise, descent, approach), validates every parameter read back from the buses
+  against its reference model, injects a scripted fault campaign, corrects and republishes on
+  /tmp/hilgate-demo/a429-out (open it with `hilgate monitor a429 /tmp/hilgate-demo/a429-out --framing cobs`).
+  The run ends with a summary: every injected fault and its time to detect, and any false alarm.
+
+EXIT STATUS
+  0 every fault was detected and no healthy parameter was declared failed; 1 otherwise; 2 bad options.
+)";
+}
+
+std::string check_manual() {
+    return R"(hilgate check - validate a configuration without opening any device
+
+SYNOPSIS
+  hilgate check CONFIG
+
+DESCRIPTION
+  Parses CONFIG and its includes, checks every section, binding, label and model reference, and prints
+  one line. Every problem is reported as file:line: message.
+
+EXIT STATUS
+  0 the configuration is valid; 2 it is not.
+)";
+}
+
+}  // namespace hilgate::cli

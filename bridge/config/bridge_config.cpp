@@ -1,0 +1,199 @@
+#include "bridge/config/bridge_config.hpp"
+
+#include "bridge/config/toml_reader.hpp"
+
+namespace hilgate::config {
+
+std::string_view to_string(BusKind k) {
+    switch (k) {
+        case BusKind::a429: return "a429";
+        case BusKind::can: return "can";
+        case BusKind::modbus_server: return "modbus-server";
+        case BusKind::modbus_client: return "modbus-client";
+    }
+    return "?";
+}
+
+const BusConfig* find_bus(const BridgeConfig& c, std::string_view name) {
+    for (const auto& b : c.buses)
+        if (b.name == name) return &b;
+    return nullptr;
+}
+
+namespace {
+
+const toml::array* array_of_tables(const toml::table& doc, std::string_view key) {
+    const toml::node* node = doc.get(key);
+    if (!node) return nullptr;
+    if (!node->is_array_of_tables()) fail_at(*node, "'" + std::string(key) + "' must be [[" + std::string(key) + "]] tables");
+    return node->as_array();
+}
+
+BenchConfig parse_bench(const toml::table& doc) {
+    BenchConfig b;
+    const toml::table* t = doc.get_as<toml::table>("bench");
+    if (!t) return b;
+    check_keys(*t, {"name", "speed", "duration_s", "model_rate_hz", "status_rate_hz", "run_dir", "control_socket", "seed",
+                    "latency_allowance_ms"},
+               "[bench]");
+    b.name = get<std::string>(*t, "name").value_or(b.name);
+    b.speed = get<double>(*t, "speed").value_or(b.speed);
+    b.duration_s = get<double>(*t, "duration_s").value_or(b.duration_s);
+    b.model_rate_hz = get<double>(*t, "model_rate_hz").value_or(b.model_rate_hz);
+    b.status_rate_hz = get<double>(*t, "status_rate_hz").value_or(b.status_rate_hz);
+    b.latency_allowance_ms = get<double>(*t, "latency_allowance_ms").value_or(b.latency_allowance_ms);
+    b.run_dir = get<std::string>(*t, "run_dir").value_or(b.run_dir);
+    b.control_socket = get<std::string>(*t, "control_socket").value_or("");
+    if (auto seed = get<std::int64_t>(*t, "seed")) {
+        if (*seed < 0) fail_at(*t->get("seed"), "seed must be >= 0");
+        b.seed = static_cast<std::uint64_t>(*seed);
+    }
+    if (!(b.speed > 0 && b.speed <= 1000)) fail_at(*t->get("speed"), "speed must be in (0, 1000]");
+    if (b.duration_s < 0) fail_at(*t->get("duration_s"), "duration_s must be >= 0");
+    if (!(b.model_rate_hz >= 1 && b.model_rate_hz <= 10000))
+        fail_at(*t->get("model_rate_hz"), "model_rate_hz must be 1..10000");
+    for (char c : b.name)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_'))
+            fail_at(*t->get("name"), "bench name uses letters, digits, '-' and '_' (it names MQTT topics and files)");
+    return b;
+}
+
+BusConfig parse_bus(const toml::table& t) {
+    BusConfig b;
+    b.file = source_file(t);
+    b.line = source_line(t);
+    b.name = require<std::string>(t, "name", "a [[bus]] entry");
+    const auto kind = require<std::string>(t, "kind", "a [[bus]] entry");
+    if (kind == "a429") b.kind = BusKind::a429;
+    else if (kind == "can") b.kind = BusKind::can;
+    else if (kind == "modbus-server") b.kind = BusKind::modbus_server;
+    else if (kind == "modbus-client") b.kind = BusKind::modbus_client;
+    else fail_at(*t.get("kind"), "bus kind '" + kind + "' is not a429, can, modbus-server or modbus-client");
+    static constexpr std::string_view kSerialKeys[] = {"port", "pty", "baud", "frame", "flow", "framing",
+                                                       "label_order", "byte_order", "labels", "emulate", "readback"};
+    for (const auto& [key, node] : t) {
+        const auto k = key.str();
+        if (k == "name" || k == "kind") continue;
+        bool serial_key = false;
+        for (auto s : kSerialKeys) serial_key |= k == s;
+        if (b.kind == BusKind::a429 && !serial_key)
+            fail_at(node, "unknown key '" + std::string(k) + "' for an a429 bus (known: port, pty, baud, frame, flow, "
+                          "framing, label_order, byte_order, labels, emulate, readback)");
+        if (b.kind != BusKind::a429 && !serial_key) b.extra.insert(key, node);
+    }
+    b.port = get<std::string>(t, "port").value_or("");
+    b.pty = get<std::string>(t, "pty").value_or("");
+    b.baud = static_cast<int>(get<std::int64_t>(t, "baud").value_or(b.baud));
+    b.frame = get<std::string>(t, "frame").value_or(b.frame);
+    b.flow = get<std::string>(t, "flow").value_or(b.flow);
+    b.framing = get<std::string>(t, "framing").value_or(b.framing);
+    b.label_order = get<std::string>(t, "label_order").value_or(b.label_order);
+    b.byte_order = get<std::string>(t, "byte_order").value_or(b.byte_order);
+    b.labels_file = get<std::string>(t, "labels").value_or("");
+    b.emulate = get<bool>(t, "emulate").value_or(false);
+    b.readback = get<bool>(t, "readback").value_or(false);
+    if (b.readback && (b.pty.empty() || b.emulate))
+        fail_at(*t.get("readback"), "readback = true is for a virtual bus (pty = ...) that hilgate publishes on");
+    if (b.kind == BusKind::a429 && b.port.empty() == b.pty.empty())
+        fail_at(t, "an a429 bus needs exactly one of port = \"/dev/...\" or pty = \"link path\"");
+    if (b.emulate && b.pty.empty()) fail_at(*t.get("emulate"), "emulate = true needs a virtual bus (pty = ...)");
+    return b;
+}
+
+Binding parse_binding(const toml::node& node, std::string_view what) {
+    const toml::table* t = node.as_table();
+    if (!t) fail_at(node, std::string(what) + " is a table: { bus = \"...\", ... }");
+    Binding b;
+    b.file = source_file(node);
+    b.line = source_line(node);
+    b.bus = require<std::string>(*t, "bus", what);
+    for (const auto& [key, value] : *t)
+        if (key.str() != "bus") b.spec.insert(key, value);
+    return b;
+}
+
+ParameterConfig parse_parameter(const toml::table& t) {
+    check_keys(t,
+               {"name", "model", "circular", "source", "publish", "gate_sigma", "ratio_tau_s", "confirm_s",
+                "recover_s", "stale_factor", "frozen_samples", "remove_bias", "bias_tau_s", "on_failed",
+                "failed_status"},
+               "a [[parameter]] entry");
+    ParameterConfig p;
+    p.file = source_file(t);
+    p.line = source_line(t);
+    p.name = require<std::string>(t, "name", "a [[parameter]] entry");
+    p.model = get<std::string>(t, "model").value_or("");
+    p.circular = get<bool>(t, "circular").value_or(false);
+    if (const toml::node* s = t.get("source")) p.source = parse_binding(*s, "source");
+    if (const toml::node* pub = t.get("publish")) {
+        if (const toml::array* list = pub->as_array()) {
+            for (const auto& e : *list) p.publish.push_back(parse_binding(e, "a publish entry"));
+        } else {
+            p.publish.push_back(parse_binding(*pub, "publish"));
+        }
+    }
+    auto& v = p.validation;
+    v.gate_sigma = get<double>(t, "gate_sigma").value_or(v.gate_sigma);
+    v.ratio_tau_s = get<double>(t, "ratio_tau_s").value_or(v.ratio_tau_s);
+    v.confirm_s = get<double>(t, "confirm_s").value_or(v.confirm_s);
+    v.recover_s = get<double>(t, "recover_s").value_or(v.recover_s);
+    v.stale_factor = get<double>(t, "stale_factor").value_or(v.stale_factor);
+    v.frozen_samples = static_cast<int>(get<std::int64_t>(t, "frozen_samples").value_or(v.frozen_samples));
+    if (!(v.gate_sigma > 0)) fail_at(*t.get("gate_sigma"), "gate_sigma must be positive");
+    if (!(v.ratio_tau_s > 0)) fail_at(*t.get("ratio_tau_s"), "ratio_tau_s must be positive");
+    if (!(v.stale_factor >= 1)) fail_at(*t.get("stale_factor"), "stale_factor must be >= 1");
+    auto& c = p.correction;
+    c.remove_bias = get<bool>(t, "remove_bias").value_or(c.remove_bias);
+    c.bias_tau_s = get<double>(t, "bias_tau_s").value_or(c.bias_tau_s);
+    if (auto on = get<std::string>(t, "on_failed")) {
+        if (*on == "substitute") p.on_failed = OnFailed::substitute;
+        else if (*on == "hold") p.on_failed = OnFailed::hold;
+        else if (*on == "pass") p.on_failed = OnFailed::pass;
+        else fail_at(*t.get("on_failed"), "on_failed is substitute, hold or pass");
+    }
+    if (auto st = get<std::string>(t, "failed_status")) {
+        if (*st == "ncd") p.failed_status = FailedStatus::ncd;
+        else if (*st == "failure_warning") p.failed_status = FailedStatus::failure_warning;
+        else if (*st == "test") p.failed_status = FailedStatus::test;
+        else if (*st == "normal") p.failed_status = FailedStatus::normal;
+        else fail_at(*t.get("failed_status"), "failed_status is ncd, failure_warning, test or normal");
+    }
+    if (p.model.empty() && !p.source) fail_at(t, "a parameter needs a model (its reference) or a source");
+    return p;
+}
+
+}  // namespace
+
+BridgeConfig parse_bridge_config(toml::table document, std::string path) {
+    BridgeConfig c;
+    c.path = std::move(path);
+    check_keys(document, {"bench", "truth", "sensor", "fault", "bus", "parameter", "record", "mqtt", "gpio"},
+               "the configuration");
+    c.bench = parse_bench(document);
+    if (const toml::array* buses = array_of_tables(document, "bus")) {
+        for (const auto& node : *buses) {
+            BusConfig bus = parse_bus(*node.as_table());
+            if (find_bus(c, bus.name)) fail_at(node, "bus '" + bus.name + "' is defined twice");
+            c.buses.push_back(std::move(bus));
+        }
+    }
+    if (const toml::array* params = array_of_tables(document, "parameter")) {
+        for (const auto& node : *params) {
+            ParameterConfig p = parse_parameter(*node.as_table());
+            for (const auto& q : c.parameters)
+                if (q.name == p.name) fail_at(node, "parameter '" + p.name + "' is defined twice");
+            const auto check_bus = [&](const Binding& b) {
+                if (!find_bus(c, b.bus)) throw ConfigError(b.file, b.line, "no [[bus]] named '" + b.bus + "'");
+            };
+            if (p.source) check_bus(*p.source);
+            for (const auto& b : p.publish) check_bus(b);
+            c.parameters.push_back(std::move(p));
+        }
+    }
+    c.document = std::move(document);
+    return c;
+}
+
+BridgeConfig load_bridge_config(const std::string& path) { return parse_bridge_config(load_with_includes(path), path); }
+
+}  // namespace hilgate::config

@@ -1,0 +1,93 @@
+#pragma once
+// The bench configuration (`hilgate run CONFIG`): buses, parameters with their bindings in both directions,
+// validation and correction per parameter, and - through model_config - the truth source, the sensor models
+// and the fault campaign. Parsed once at start-up into plain structs; every error is `file:line: message`.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <toml++/toml.h>
+#include <vector>
+
+#include "bridge/validate/validator.hpp"
+
+namespace hilgate::config {
+
+enum class BusKind : std::uint8_t { a429, can, modbus_server, modbus_client };
+std::string_view to_string(BusKind k);
+
+// Where a bus's bytes or frames come from. A serial port, or a virtual bus (pty) hilgate creates, or for CAN
+// a SocketCAN interface / the in-process loopback.
+struct BusConfig {
+    std::string name;
+    BusKind kind = BusKind::a429;
+    std::string port;  // a real device or an existing pty, opened as a serial port
+    std::string pty;   // a virtual bus hilgate creates; the slave side is published as this symlink
+    int baud = 115200;
+    std::string frame = "8N1";
+    std::string flow = "none";
+    std::string framing = "cobs";
+    std::string label_order = "wire";
+    std::string byte_order = "little";
+    std::string labels_file;  // empty: the built-in label database
+    // true: hilgate itself plays the sensors on this bus (an emulated converter fed by the models' realisations)
+    bool emulate = false;
+    // true: hilgate also reads back what it republishes on this virtual bus, as the system under test would
+    bool readback = false;
+    toml::table extra;  // kind-specific keys (CAN interface, Modbus address ...), read by that bus's adapter
+    std::string file;
+    int line = 0;
+};
+
+// A binding: which field of which frame on which bus is this parameter. `spec` keeps the kind-specific keys
+// (label / equipment / sdi for ARINC-429; id / type for CAN; table / address / type / order for Modbus).
+struct Binding {
+    std::string bus;
+    toml::table spec;
+    std::string file;
+    int line = 0;
+};
+
+enum class OnFailed : std::uint8_t { substitute, hold, pass };
+// How the republished stream is marked while FAILED; `normal` substitutes transparently.
+enum class FailedStatus : std::uint8_t { ncd, failure_warning, test, normal };
+
+struct ParameterConfig {
+    std::string name;
+    std::string model;  // "<sensor>.<output>": the reference (and, on emulated buses, the realisation)
+    bool circular = false;  // an angle in degrees that wraps at 360 (heading, track)
+    std::optional<Binding> source;
+    std::vector<Binding> publish;
+    validate::ValidationSettings validation;
+    validate::CorrectionSettings correction;
+    OnFailed on_failed = OnFailed::substitute;
+    FailedStatus failed_status = FailedStatus::ncd;
+    std::string file;
+    int line = 0;
+};
+
+struct BenchConfig {
+    std::string name = "bench";
+    double speed = 1.0;        // simulation time / wall time; 1 with real sensors
+    double duration_s = 0;     // 0: until Ctrl-C
+    double model_rate_hz = 100;
+    std::uint64_t seed = 1;    // run seed: mixed into every sensor's seed; same seed, same run
+    double status_rate_hz = 4;
+    double latency_allowance_ms = 20;  // wall-clock transport latency tolerated on top of a stream's max interval
+    std::string run_dir = "runs";  // where the record and report go
+    std::string control_socket;    // empty: none
+};
+
+struct BridgeConfig {
+    std::string path;  // the main file
+    BenchConfig bench;
+    std::vector<BusConfig> buses;
+    std::vector<ParameterConfig> parameters;
+    toml::table document;  // the whole merged document, for the model sections and the record
+};
+
+BridgeConfig parse_bridge_config(toml::table document, std::string path);
+BridgeConfig load_bridge_config(const std::string& path);  // with includes
+
+const BusConfig* find_bus(const BridgeConfig& c, std::string_view name);
+
+}  // namespace hilgate::config

@@ -1,0 +1,77 @@
+#include "bridge/config/toml_reader.hpp"
+
+#include <filesystem>
+
+namespace hilgate::config {
+
+std::string source_file(const toml::node& node) {
+    const auto& path = node.source().path;
+    return path ? *path : std::string("<config>");
+}
+
+int source_line(const toml::node& node) { return static_cast<int>(node.source().begin.line); }
+
+void fail_at(const toml::node& node, const std::string& message) {
+    throw ConfigError(source_file(node), source_line(node), message);
+}
+
+void check_keys(const toml::table& table, std::initializer_list<std::string_view> allowed, std::string_view what) {
+    for (const auto& [key, node] : table) {
+        bool known = false;
+        for (auto a : allowed) known |= key.str() == a;
+        if (known) continue;
+        std::string list;
+        for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        fail_at(node, "unknown key '" + std::string(key.str()) + "' in " + std::string(what) + " (known: " + list + ")");
+    }
+}
+
+namespace {
+
+void merge(toml::table& into, toml::table&& from) {
+    for (auto&& [key, node] : from) {
+        toml::node* existing = into.get(key);
+        if (!existing) {
+            into.insert(key, std::move(node));
+        } else if (existing->is_array_of_tables() && node.is_array_of_tables()) {
+            for (auto&& element : *node.as_array()) existing->as_array()->push_back(std::move(element));
+        } else if (existing->is_table() && node.is_table()) {
+            merge(*existing->as_table(), std::move(*node.as_table()));
+        } else {
+            fail_at(node, "'" + std::string(key.str()) + "' is already defined at " + source_file(*existing) + ":" +
+                              std::to_string(source_line(*existing)));
+        }
+    }
+}
+
+toml::table load(const std::string& path, int depth) {
+    if (depth > 8) throw ConfigError(path, 1, "includes nested more than 8 deep (a cycle?)");
+    toml::table doc;
+    try {
+        doc = toml::parse_file(path);
+    } catch (const toml::parse_error& e) {
+        const bool missing = !std::filesystem::exists(path);
+        throw ConfigError(path, static_cast<int>(e.source().begin.line),
+                          missing ? "cannot open the file" : std::string(e.description()));
+    }
+    toml::node_view includes = doc["include"];
+    if (!includes) return doc;
+    const toml::array* list = includes.as_array();
+    if (!list) fail_at(*includes.node(), "include = [\"file.toml\", ...]");
+    toml::array files = *list;
+    doc.erase("include");
+    const auto base = std::filesystem::path(path).parent_path();
+    for (const auto& f : files) {
+        auto name = f.value<std::string>();
+        if (!name) fail_at(f, "include entries are file names");
+        const auto included = std::filesystem::path(*name).is_absolute() ? std::filesystem::path(*name) : base / *name;
+        merge(doc, load(included.string(), depth + 1));
+    }
+    return doc;
+}
+
+}  // namespace
+
+toml::table load_with_includes(const std::string& path) { return load(path, 0); }
+
+}  // namespace hilgate::config

@@ -1,0 +1,43 @@
+#pragma once
+// Reading TOML into plain structs with `file:line` errors: every lookup names the node it failed on.
+#include <initializer_list>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <toml++/toml.h>
+
+#include "bridge/config/config_error.hpp"
+
+namespace hilgate::config {
+
+[[noreturn]] void fail_at(const toml::node& node, const std::string& message);
+std::string source_file(const toml::node& node);
+int source_line(const toml::node& node);
+
+// Every key of `table` must be one of `allowed`; `what` names the table in the message ("a [[bus]] entry").
+void check_keys(const toml::table& table, std::initializer_list<std::string_view> allowed, std::string_view what);
+
+template <class T>
+std::optional<T> get(const toml::table& table, std::string_view key) {
+    const toml::node* node = table.get(key);
+    if (!node) return std::nullopt;
+    if constexpr (std::is_same_v<T, double>) {
+        if (auto i = node->value_exact<std::int64_t>()) return static_cast<double>(*i);  // 5 is a fine double
+    }
+    auto value = node->value_exact<T>();
+    if (!value) fail_at(*node, "'" + std::string(key) + "' has the wrong type");
+    return value;
+}
+
+template <class T>
+T require(const toml::table& table, std::string_view key, std::string_view what) {
+    auto value = get<T>(table, key);
+    if (!value) fail_at(table, std::string(what) + " needs '" + std::string(key) + "'");
+    return *value;
+}
+
+// Parses a file and its `include = ["a.toml", ...]` (relative to the including file): arrays of tables are
+// appended, tables merged; a key defined twice is an error naming both places.
+toml::table load_with_includes(const std::string& path);
+
+}  // namespace hilgate::config

@@ -1,0 +1,250 @@
+#include "bridge/engine/a429_port.hpp"
+
+#include <cmath>
+
+#include "bridge/config/toml_reader.hpp"
+#include "drivers/serial/open.hpp"
+#include "drivers/serial/virtual_bus.hpp"
+
+namespace hilgate::engine {
+
+using config::ConfigError;
+
+namespace {
+
+serial::SerialSettings settings_of(const config::BusConfig& bus) {
+    auto s = serial::parse_settings(bus.baud, bus.frame, bus.flow);
+    if (!s) throw ConfigError(bus.file, bus.line, "bus '" + bus.name + "': " + s.error());
+    return *s;
+}
+
+std::unique_ptr<a429::Framer> framer_of(const config::BusConfig& bus) {
+    a429::FramerOptions options;
+    const auto order = a429::parse_label_order(bus.label_order);
+    if (!order) throw ConfigError(bus.file, bus.line, "label_order is wire or readable");
+    options.label_order = *order;
+    if (bus.byte_order == "little") options.byte_order = a429::ByteOrder::little;
+    else if (bus.byte_order == "big") options.byte_order = a429::ByteOrder::big;
+    else throw ConfigError(bus.file, bus.line, "byte_order is little or big");
+    auto f = a429::make_framer(bus.framing, options);
+    if (!f) throw ConfigError(bus.file, bus.line, "bus '" + bus.name + "': " + f.error());
+    return std::move(*f);
+}
+
+a429::LabelDb labels_of(const config::BusConfig& bus) {
+    if (bus.labels_file.empty()) return a429::LabelDb::builtin();
+    auto db = a429::LabelDb::load(bus.labels_file);
+    if (!db) throw ConfigError(db.error().source, db.error().line, db.error().message);
+    return std::move(*db);
+}
+
+[[noreturn]] void io_failure(const config::BusConfig& bus, const serial::IoError& e) {
+    throw ConfigError(bus.file, bus.line, "bus '" + bus.name + "': " + e.message);
+}
+
+}  // namespace
+
+unsigned ssm_code(const a429::LabelDef& def, PublishStatus status, double value) {
+    using a429::SsmMeaning;
+    SsmMeaning want = SsmMeaning::normal;
+    switch (status) {
+        case PublishStatus::normal:
+            want = def.encoding == a429::Encoding::bcd ? (value < 0 ? SsmMeaning::minus : SsmMeaning::plus)
+                                                       : SsmMeaning::normal;
+            break;
+        case PublishStatus::ncd: want = SsmMeaning::no_computed_data; break;
+        case PublishStatus::failure_warning: want = SsmMeaning::failure_warning; break;
+        case PublishStatus::test: want = SsmMeaning::functional_test; break;
+    }
+    for (unsigned code = 0; code < 4; ++code)
+        if (def.ssm[code] == want) return code;
+    return 1;  // a table without that meaning: NCD's usual code
+}
+
+A429Port::A429Port(const config::BusConfig& bus, bool open_devices)
+    : bus_(&bus), db_(labels_of(bus)), reader_framer_(framer_of(bus)), writer_framer_(framer_of(bus)) {
+    const auto settings = settings_of(bus);
+    if (!open_devices) return;
+    if (!bus.pty.empty()) {
+        auto vbus = serial::VirtualSerialBus::create(bus.pty, settings);
+        if (!vbus) io_failure(bus, vbus.error());
+        if (bus.emulate) {
+            // The emulated converter talks on the master; the bridge opens the slave like any serial port.
+            auto slave = serial::open_serial((*vbus)->slave_path(), settings, serial::Backend::termios);
+            if (!slave) io_failure(bus, slave.error());
+            far_end_ = std::move(*vbus);
+            port_ = std::move(*slave);
+        } else {
+            if (bus.readback) {
+                auto slave = serial::open_serial((*vbus)->slave_path(), settings, serial::Backend::termios);
+                if (!slave) io_failure(bus, slave.error());
+                readback_ = std::move(*slave);
+                readback_framer_ = framer_of(bus);
+                readback_sink_ = std::make_unique<ReadbackSink>(*this);
+            }
+            port_ = std::move(*vbus);
+        }
+    } else {
+        auto port = serial::open_serial(bus.port, settings);
+        if (!port) io_failure(bus, port.error());
+        port_ = std::move(*port);
+    }
+}
+
+struct A429Port::ReadbackSink final : a429::WordSink {
+    explicit ReadbackSink(A429Port& p) : port(p) {}
+    void on_word(const a429::ReceivedWord& w) override {
+        auto& c = port.readback_counters_;
+        ++c.words;
+        if (!a429::parity_ok(w.word)) ++c.parity_errors;
+        const auto* def = port.db_.view()[a429::label_of(w.word)];
+        const bool normal = def && a429::ssm_valid(def->ssm[a429::ssm_of(w.word)]);
+        ++(normal ? c.normal : c.flagged);
+    }
+    A429Port& port;
+};
+
+A429Port::~A429Port() = default;
+
+int A429Port::readback_fd() const { return readback_ ? readback_->fd() : -1; }
+
+void A429Port::on_readback() {
+    std::array<std::byte, 4096> buffer;
+    for (int i = 0; i < 16; ++i) {
+        auto n = readback_->read(buffer);
+        if (!n || *n == 0) break;
+        readback_framer_->feed(std::span(buffer.data(), *n), *readback_sink_);
+    }
+    readback_counters_.framing_errors = readback_framer_->counters().framing_errors;
+}
+
+std::string A429Port::describe() const {
+    std::string where = bus_->pty.empty() ? bus_->port : bus_->pty + " (virtual)";
+    return bus_->framing + " on " + where + (bus_->emulate ? ", emulated sensors" : "");
+}
+
+A429Port::Bound A429Port::resolve(std::size_t parameter, const config::Binding& b, bool output) const {
+    const std::string what = output ? "a publish binding on an a429 bus" : "a source binding on an a429 bus";
+    config::check_keys(b.spec, {"label", "equipment", "sdi", "channel"}, what);
+    const auto label_text = config::get<std::string>(b.spec, "label");
+    if (!label_text) throw ConfigError(b.file, b.line, what + " needs label = \"203\"");
+    const auto label = a429::parse_label(*label_text);
+    if (!label) throw ConfigError(b.file, b.line, "label '" + *label_text + "' is not three octal digits");
+    const std::string equipment = config::get<std::string>(b.spec, "equipment").value_or("");
+    const a429::LabelDef* def = db_.find(*label, equipment);
+    if (!def)
+        throw ConfigError(b.file, b.line,
+                          "label " + *label_text + (equipment.empty() ? "" : " of equipment '" + equipment + "'") +
+                              " is not in the label database of bus '" + bus_->name + "'");
+    const auto unit = units::to_si(def->unit);
+    if (!unit) throw ConfigError(b.file, b.line, "label " + *label_text + " has unit '" + def->unit + "' with no SI conversion");
+    Bound out{parameter, def, *unit, std::nullopt, std::nullopt, false};
+    if (auto sdi = config::get<std::int64_t>(b.spec, "sdi")) {
+        if (*sdi < 0 || *sdi > 3 || !def->has_sdi)
+            throw ConfigError(b.file, b.line, def->has_sdi ? "sdi is 0..3" : "label " + *label_text + " has no SDI");
+        out.sdi = static_cast<unsigned>(*sdi);
+    }
+    if (auto ch = config::get<std::int64_t>(b.spec, "channel")) out.channel = static_cast<unsigned>(*ch);
+    return out;
+}
+
+void A429Port::bind_input(std::size_t parameter, const config::Binding& b) {
+    Bound bound = resolve(parameter, b, false);
+    inputs_by_label_[bound.def->label].push_back(bound);
+    if (input_by_parameter_.size() <= parameter) input_by_parameter_.resize(parameter + 1);
+    input_by_parameter_[parameter] = bound;
+}
+
+void A429Port::bind_output(std::size_t parameter, const config::Binding& b) {
+    if (outputs_by_parameter_.size() <= parameter) outputs_by_parameter_.resize(parameter + 1);
+    outputs_by_parameter_[parameter].push_back(resolve(parameter, b, true));
+}
+
+std::pair<double, double> A429Port::input_intervals(std::size_t parameter) const {
+    if (parameter >= input_by_parameter_.size() || !input_by_parameter_[parameter]) return {0, 0};
+    const auto* def = input_by_parameter_[parameter]->def;
+    return {def->min_interval_ms / 1000.0, def->max_interval_ms / 1000.0};
+}
+
+int A429Port::read_fd() const { return port_ ? port_->fd() : -1; }
+
+void A429Port::on_readable(double t_s, MeasurementSink& sink) {
+    sink_ = &sink;
+    now_s_ = t_s;
+    std::array<std::byte, 4096> buffer;
+    for (int i = 0; i < 16; ++i) {  // bounded: other devices get their turn
+        auto n = port_->read(buffer);
+        if (!n) {
+            ++counters_.read_errors;
+            break;
+        }
+        if (*n == 0) break;
+        reader_framer_->feed(std::span(buffer.data(), *n), *this);
+    }
+    sink_ = nullptr;
+}
+
+void A429Port::on_word(const a429::ReceivedWord& w) {
+    ++counters_.words_in;
+    const auto& bound = inputs_by_label_[a429::label_of(w.word)];
+    bool matched = false;
+    for (const Bound& b : bound) {
+        if (b.sdi && b.def->has_sdi && *b.sdi != a429::sdi_of(w.word)) continue;
+        if (b.channel && *b.channel != w.channel) continue;
+        matched = true;
+        const auto value = a429::decode_value(w.word, *b.def);
+        if (!value) {
+            ++counters_.bad_values;
+            continue;
+        }
+        const auto meaning = b.def->ssm[a429::ssm_of(w.word)];
+        Measurement m;
+        m.t_s = now_s_;
+        m.value = b.unit.to_si(*value);
+        m.quantum = b.unit.scale * b.def->resolution();
+        m.status_valid = a429::ssm_valid(meaning);
+        m.failure_declared = meaning == a429::SsmMeaning::failure_warning;
+        m.parity_ok = a429::parity_ok(w.word);
+        m.raw = w.word;
+        sink_->on_measurement(b.parameter, m);
+    }
+    if (!matched) ++counters_.unknown_labels;
+}
+
+bool A429Port::transmit(serial::ByteStream& stream, const Bound& out, double value_si, unsigned ssm, bool corrupt) {
+    double value = out.unit.from_si(value_si);
+    // Angles on a +-180 BNR label: republish 200 deg as -160 deg.
+    if (out.def->unit == "deg" && out.def->encoding == a429::Encoding::bnr && out.def->range == 180)
+        value -= 360.0 * std::floor((value + 180.0) / 360.0);
+    auto word = a429::encode(*out.def, value, out.sdi.value_or(0), ssm);
+    if (!word) {
+        ++counters_.out_of_range;
+        return false;
+    }
+    if (corrupt) *word ^= 0x80000000u;
+    std::array<std::byte, 32> frame;
+    const std::size_t n = writer_framer_->encode(a429::ReceivedWord{*word, static_cast<std::uint8_t>(out.channel.value_or(0)), std::nullopt}, frame);
+    auto written = stream.write(std::span(frame.data(), n));
+    if (!written || *written < n) {
+        ++counters_.write_drops;  // a partial frame is resynchronised away by the reader's framer
+        return false;
+    }
+    return true;
+}
+
+void A429Port::publish(std::size_t parameter, const Decision& d) {
+    if (parameter >= outputs_by_parameter_.size()) return;
+    for (const Bound& out : outputs_by_parameter_[parameter]) {
+        const unsigned ssm = ssm_code(*out.def, d.status, d.value);
+        if (transmit(*port_, out, d.value, ssm, false)) ++counters_.words_out;
+    }
+}
+
+void A429Port::emulate(std::size_t parameter, double value_si, const WordFault& fault) {
+    if (!far_end_ || parameter >= input_by_parameter_.size() || !input_by_parameter_[parameter] || fault.drop) return;
+    const Bound& in = *input_by_parameter_[parameter];
+    const unsigned ssm = fault.force_ssm.value_or(ssm_code(*in.def, PublishStatus::normal, value_si));
+    if (transmit(*far_end_, in, value_si, ssm, fault.corrupt_parity)) ++counters_.emulated_out;
+}
+
+}  // namespace hilgate::engine

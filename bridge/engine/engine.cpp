@@ -1,0 +1,160 @@
+#include "bridge/engine/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sys/epoll.h>
+
+#include "bridge/config/toml_reader.hpp"
+#include "bridge/engine/model_setup.hpp"
+
+namespace hilgate::engine {
+
+using config::ConfigError;
+
+std::pair<models::SensorModel*, std::size_t> ModelSet::find(std::string_view key) const {
+    const auto dot = key.find('.');
+    if (dot == std::string_view::npos) return {nullptr, 0};
+    const auto sensor = key.substr(0, dot);
+    const auto output = key.substr(dot + 1);
+    for (const auto& s : sensors) {
+        if (s.name != sensor) continue;
+        const std::size_t i = s.model->output_index(output);
+        if (i < s.model->outputs().size()) return {s.model.get(), i};
+    }
+    return {nullptr, 0};
+}
+
+Engine::Engine(const config::BridgeConfig& config, RunOptions options)
+    : config_(&config), options_(options) {
+    speed_ = options.speed > 0 ? options.speed : config.bench.speed;
+    duration_s_ = options.duration_s >= 0 ? options.duration_s : config.bench.duration_s;
+    model_dt_s_ = 1.0 / config.bench.model_rate_hz;
+    auto setup = build_models(config);
+    models_ = std::move(setup.models);
+    campaign_ = std::move(setup.campaign);
+    campaign_->set_lookup([this](std::string_view name) -> std::optional<double> {
+        if (name.starts_with("truth.")) return models::truth_value(models_.state, name.substr(6));
+        auto [model, output] = models_.find(name);
+        if (!model) return std::nullopt;
+        return model->realisation(output);
+    });
+
+    const std::size_t n = config.parameters.size();
+    links_.resize(n);
+    publishers_.resize(n);
+    for (const auto& bus : config.buses) {
+        if (bus.kind == config::BusKind::a429) a429_.push_back(std::make_unique<A429Port>(bus, options.open_devices));
+        else throw ConfigError(bus.file, bus.line, "bus kind '" + std::string(config::to_string(bus.kind)) +
+                                                       "' is not supported by the bridge yet");
+    }
+    const auto port_of = [this](const config::Binding& b) -> A429Port* {
+        for (auto& p : a429_)
+            if (p->config().name == b.bus) return p.get();
+        throw ConfigError(b.file, b.line, "no bus named '" + b.bus + "'");
+    };
+    channels_.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto& p = config.parameters[i];
+        if (!p.model.empty()) {
+            auto [model, output] = models_.find(p.model);
+            if (!model) throw ConfigError(p.file, p.line, "no sensor output '" + p.model + "' (write <sensor>.<output>)");
+            links_[i] = {model, output};
+        }
+        std::pair<double, double> intervals{0, 0};
+        if (p.source) {
+            A429Port* port = port_of(*p.source);
+            port->bind_input(i, *p.source);
+            intervals = port->input_intervals(i);
+            if (port->emulated()) {
+                if (!links_[i].model)
+                    throw ConfigError(p.file, p.line, "parameter '" + p.name + "' is on an emulated bus: it needs a model");
+                const double period = intervals.second > 0 ? 0.5 * (intervals.first + intervals.second) : 0.05;
+                emulated_.push_back({i, port, period, period * static_cast<double>(i % 7) / 7.0});
+            }
+        }
+        for (const auto& b : p.publish) {
+            A429Port* port = port_of(b);
+            port->bind_output(i, b);
+            publishers_[i].push_back(port);
+        }
+        channels_.emplace_back(p, intervals.first, intervals.second, config.bench.latency_allowance_ms * 1e-3 * speed_);
+    }
+}
+
+Engine::~Engine() = default;
+
+// Simulation time advances by whole model steps on the tick, so a process that is held up slows the
+// simulation down instead of jumping it (which would make every stream look stale); between ticks it is
+// interpolated from the monotonic clock for the capture times.
+double Engine::clock_s() const {
+    const double since_tick = static_cast<double>(monotonic_ns() - tick_ns_) * 1e-9 * speed_;
+    return now_s_ + std::clamp(since_tick, 0.0, model_dt_s_);
+}
+
+ReferenceValue Engine::reference(std::size_t parameter) const {
+    const ModelLink& link = links_[parameter];
+    if (!link.model) return {0, std::numeric_limits<double>::infinity(), false};
+    const auto r = link.model->reference(link.output);
+    return {r.expected, r.sigma, link.model->available(link.output)};
+}
+
+void Engine::on_measurement(std::size_t parameter, const Measurement& m) {
+    const Decision d = channels_[parameter].on_measurement(m, reference(parameter), events_, parameter);
+    publish(parameter, d);
+}
+
+void Engine::publish(std::size_t parameter, const Decision& d) {
+    for (A429Port* port : publishers_[parameter]) port->publish(parameter, d);
+}
+
+void Engine::step_models(double t_s) {
+    const double dt = t_s - models_t_s_;
+    models_.state = models_.truth->at(t_s);
+    for (auto& s : models_.sensors) s.model->step(models_.state, dt);
+    models_t_s_ = t_s;
+    ++model_steps_;
+}
+
+void Engine::model_tick(std::uint64_t expirations) {
+    if (expirations > 1) late_ticks_ += expirations - 1;
+    // Real time (speed 1) catches up on missed ticks; faster-than-real-time simulation slips instead.
+    const std::uint64_t steps = speed_ == 1.0 ? std::min<std::uint64_t>(expirations, 100) : 1;
+    for (std::uint64_t i = 0; i < steps; ++i) step_models(models_t_s_ + model_dt_s_);
+    now_s_ = models_t_s_;
+    tick_ns_ = monotonic_ns();
+    for (auto& e : emulated_) {
+        if (e.next_s > now_s_) continue;
+        e.next_s += e.period_s;
+        if (e.next_s < now_s_) e.next_s = now_s_ + e.period_s;  // fell behind: skip, never burst
+        const auto& key = config_->parameters[e.parameter].model;
+        const ModelLink& link = links_[e.parameter];
+        if (!link.model->available(link.output)) continue;
+        const auto value = campaign_->apply(key, now_s_, link.model->realisation(link.output));
+        if (!value) continue;  // dropout
+        e.port->emulate(e.parameter, *value, campaign_->word_fault(key, now_s_));
+    }
+    for (std::size_t i = 0; i < channels_.size(); ++i)
+        if (auto d = channels_[i].on_tick(now_s_, reference(i), events_, i)) publish(i, *d);
+    if (duration_s_ > 0 && now_s_ >= duration_s_) loop_.stop();
+}
+
+void Engine::run() {
+    loop_.stop_on_signals();
+    for (auto& port : a429_) {
+        A429Port* p = port.get();
+        loop_.add(p->read_fd(), EPOLLIN, [this, p](std::uint32_t) { p->on_readable(clock_s(), *this); });
+        if (p->readback_fd() >= 0) loop_.add(p->readback_fd(), EPOLLIN, [p](std::uint32_t) { p->on_readback(); });
+    }
+    tick_ns_ = monotonic_ns();
+    step_models(0.0);
+    const auto tick_ns = static_cast<std::int64_t>(model_dt_s_ / speed_ * 1e9);
+    loop_.every(std::max<std::int64_t>(tick_ns, 100'000), [this](std::uint64_t n) { model_tick(n); });
+    if (status_printer_) {
+        const auto status_ns = static_cast<std::int64_t>(1e9 / config_->bench.status_rate_hz);
+        loop_.every(status_ns, [this](std::uint64_t) { status_printer_(); });
+    }
+    loop_.run();
+}
+
+}  // namespace hilgate::engine

@@ -1,0 +1,83 @@
+#pragma once
+// The bridge engine: one event loop driving every bus, the truth and sensor models on a model tick, and the
+// validate -> correct -> republish pipeline per parameter. `hilgate run` and `hilgate demo` are this engine
+// with different configurations.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bridge/config/bridge_config.hpp"
+#include "bridge/engine/a429_port.hpp"
+#include "bridge/engine/campaign.hpp"
+#include "bridge/engine/channel.hpp"
+#include "bridge/engine/event_loop.hpp"
+#include "bridge/engine/model_set.hpp"
+
+namespace hilgate::engine {
+
+struct RunOptions {
+    bool live_status = true;   // refresh a terminal table while running
+    double duration_s = -1;    // overrides [bench] duration_s when >= 0
+    double speed = -1;         // overrides [bench] speed when > 0
+    bool open_devices = true;  // false: build and check everything, open nothing (hilgate check)
+};
+
+// A parameter's link to the sensor model output that is its reference.
+struct ModelLink {
+    models::SensorModel* model = nullptr;
+    std::size_t output = 0;
+};
+
+class Engine final : private MeasurementSink {
+public:
+    Engine(const config::BridgeConfig& config, RunOptions options);
+    ~Engine();
+
+    void run();  // until the duration ends or SIGINT / SIGTERM
+    // Called at [bench] status_rate_hz while running (the live terminal table).
+    void on_status(std::function<void()> f) { status_printer_ = std::move(f); }
+
+    // What happened, for the status view, the summary and the record.
+    double now_s() const { return now_s_; }
+    const config::BridgeConfig& config() const { return *config_; }
+    const std::vector<Channel>& channels() const { return channels_; }
+    const std::vector<HealthEvent>& events() const { return events_; }
+    const std::vector<std::unique_ptr<A429Port>>& a429_ports() const { return a429_; }
+    const Campaign& campaign() const { return *campaign_; }
+    bool interrupted() const { return loop_.stopped_by_signal(); }
+    std::uint64_t late_ticks() const { return late_ticks_; }
+    std::uint64_t model_steps() const { return model_steps_; }
+
+private:
+    struct Emulated {
+        std::size_t parameter;
+        A429Port* port;
+        double period_s;
+        double next_s;
+    };
+    void on_measurement(std::size_t parameter, const Measurement& m) override;
+    ReferenceValue reference(std::size_t parameter) const;
+    void publish(std::size_t parameter, const Decision& d);
+    void model_tick(std::uint64_t expirations);
+    void step_models(double t_s);
+    double clock_s() const;
+
+    const config::BridgeConfig* config_;
+    RunOptions options_;
+    EventLoop loop_;
+    ModelSet models_;
+    std::unique_ptr<Campaign> campaign_;
+    std::vector<Channel> channels_;
+    std::vector<ModelLink> links_;
+    std::vector<std::unique_ptr<A429Port>> a429_;
+    std::vector<std::vector<A429Port*>> publishers_;  // per parameter
+    std::vector<Emulated> emulated_;
+    std::vector<HealthEvent> events_;
+    double speed_ = 1, duration_s_ = 0, model_dt_s_ = 0.01, now_s_ = 0, models_t_s_ = 0;
+    std::int64_t tick_ns_ = 0;
+    std::uint64_t late_ticks_ = 0, model_steps_ = 0;
+    std::function<void()> status_printer_;
+};
+
+}  // namespace hilgate::engine

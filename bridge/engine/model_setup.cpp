@@ -1,0 +1,108 @@
+#include "bridge/engine/model_setup.hpp"
+
+#include <cmath>
+
+#include "bridge/config/model_config.hpp"
+#include "models/errors/rng.hpp"
+
+namespace hilgate::engine {
+
+namespace {
+
+// The [[fault]] entries of a configuration bound to the model outputs they target.
+class ConfiguredCampaign final : public Campaign {
+public:
+    ConfiguredCampaign(const config::ModelConfig& mc, std::uint64_t run_seed) : bus_faults_(mc.bus_faults) {
+        for (const auto& f : mc.faults) {
+            Target* target = find(f.target);
+            if (!target) {
+                targets_.push_back(Target{f.target, {}, models::Rng(run_seed ^ std::hash<std::string>{}(f.target))});
+                target = &targets_.back();
+            }
+            target->faults.push_back(config::build_fault(f));
+        }
+        rng_ = models::Rng(run_seed ^ 0xB5F4u);
+    }
+
+    std::optional<double> apply(std::string_view target, double t_s, double value) override {
+        Target* t = find(target);
+        if (!t) return value;
+        for (auto& f : t->faults) f.evaluate_trigger(t_s, lookup_);
+        return models::apply_faults(t->faults, t_s, value, t->rng);
+    }
+
+    WordFault word_fault(std::string_view target, double t_s) override {
+        WordFault out;
+        for (auto& b : bus_faults_) {
+            if (b.fault.target != target) continue;
+            b.fault.activation.evaluate(t_s, lookup_);
+            if (!b.fault.activation.active(t_s)) continue;
+            std::visit(
+                [&](const auto& kind) {
+                    using K = std::decay_t<decltype(kind)>;
+                    if constexpr (std::is_same_v<K, models::SsmForcing>) out.force_ssm = kind.ssm;
+                    if constexpr (std::is_same_v<K, models::ParityCorruption>)
+                        out.corrupt_parity |= rng_.uniform() < kind.probability;
+                    if constexpr (std::is_same_v<K, models::FrameDrop>) out.drop |= rng_.uniform() < kind.probability;
+                },
+                b.fault.kind);
+        }
+        return out;
+    }
+
+    std::vector<FaultWindow> windows() const override {
+        std::vector<FaultWindow> out;
+        for (const auto& t : targets_) {
+            for (const auto& f : t.faults) {
+                const auto& a = f.activation();
+                if (!a.triggered()) continue;
+                const double base = a.trigger().kind == models::Trigger::Kind::time ? 0.0 : a.trigger_time_s();
+                out.push_back({std::string(models::to_string(f.spec().type)) + " " + t.name, t.name,
+                               std::string(models::to_string(f.spec().type)), base + a.schedule().start_s,
+                               base + a.schedule().end_s});
+            }
+        }
+        for (const auto& b : bus_faults_) {
+            const auto& a = b.fault.activation;
+            if (!a.triggered()) continue;
+            const double base = a.trigger().kind == models::Trigger::Kind::time ? 0.0 : a.trigger_time_s();
+            const std::string kind(models::bus_fault_name(b.fault.kind));
+            out.push_back({kind + " " + b.fault.target, b.fault.target, kind, base + a.schedule().start_s,
+                           base + a.schedule().end_s});
+        }
+        return out;
+    }
+
+    void set_lookup(models::ValueLookup lookup) override { lookup_ = std::move(lookup); }
+
+private:
+    struct Target {
+        std::string name;
+        std::vector<models::Fault> faults;
+        models::Rng rng;
+    };
+    Target* find(std::string_view name) {
+        for (auto& t : targets_)
+            if (t.name == name) return &t;
+        return nullptr;
+    }
+    std::vector<Target> targets_;
+    std::vector<config::BusFaultConfig> bus_faults_;
+    models::Rng rng_;
+    models::ValueLookup lookup_ = [](std::string_view) { return std::nullopt; };
+};
+
+}  // namespace
+
+ModelSetup build_models(const config::BridgeConfig& config) {
+    const config::ModelConfig mc = config::parse_model_config(config.document, config.path);
+    const std::uint64_t run_seed = config.bench.seed;
+    ModelSetup setup;
+    setup.models.truth = config::build_truth(mc.truth);
+    for (const auto& s : mc.sensors)
+        setup.models.sensors.push_back(NamedSensor{s.name, s.type, config::build_sensor(s, run_seed), s.rate_hz});
+    setup.campaign = std::make_unique<ConfiguredCampaign>(mc, run_seed);
+    return setup;
+}
+
+}  // namespace hilgate::engine

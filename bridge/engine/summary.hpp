@@ -1,0 +1,42 @@
+#pragma once
+// The verdict of a run: every injected fault against its detection (time to detect, recovery), and every
+// FAILED transition that no fault explains (a false alarm). Pure: built from the configuration's fault
+// windows and the health events.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bridge/engine/campaign.hpp"
+#include "bridge/engine/channel.hpp"
+
+namespace hilgate::engine {
+
+struct FaultOutcome {
+    FaultWindow fault;
+    std::string parameter;
+    std::optional<double> detected_s;  // first FAILED at or after the start
+    std::optional<double> recovered_s;  // first OK after the end
+    std::string reasons;                // why it was declared failed
+};
+
+struct FalseAlarm {
+    std::string parameter;
+    double t_s;
+    std::string reasons;
+};
+
+struct Summary {
+    std::vector<FaultOutcome> faults;
+    std::vector<FalseAlarm> false_alarms;
+    std::vector<std::string> faults_without_parameter;  // a window whose target no parameter validates
+    std::size_t suspect_events = 0;                     // SUSPECT episodes that did not become FAILED
+    bool passed() const;
+    std::string text() const;
+};
+
+// `grace_s`: how long after a fault ends a parameter may still be failed (recovery) without a false alarm.
+Summary summarise(const std::vector<FaultWindow>& windows, const std::vector<HealthEvent>& events,
+                  const std::vector<std::string>& parameter_models, const std::vector<std::string>& parameter_names,
+                  double end_s, double grace_s);
+
+}  // namespace hilgate::engine
