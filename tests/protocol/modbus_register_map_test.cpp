@@ -50,8 +50,8 @@ TEST_CASE("64-bit values: CDAB puts the least significant register first, BADC s
     CHECK(regs == std::array<std::uint16_t, 4>{0, 0, 0, 0x3FF0});
     REQUIRE(encode(entry(ValueType::f64, WordOrder::badc), 1.0, regs));
     CHECK(regs == std::array<std::uint16_t, 4>{0xF03F, 0, 0, 0});
-    REQUIRE(encode(entry(ValueType::u64, WordOrder::dcba), 0x0102030405060708.0p0, regs));
-    CHECK(regs == std::array<std::uint16_t, 4>{0x0807, 0x0605, 0x0403, 0x0201});
+    REQUIRE(encode(entry(ValueType::u64, WordOrder::dcba), static_cast<double>(0x0102030405060000ULL), regs));  // exact in a double
+    CHECK(regs == std::array<std::uint16_t, 4>{0x0000, 0x0605, 0x0403, 0x0201});
     const std::array<std::uint16_t, 4> wire{0xFFFF, 0xFFFF, 0xFFFF, 0xFFFE};
     CHECK(decode(entry(ValueType::i64), wire).value() == -2.0);
 }
