@@ -98,11 +98,16 @@ FlightProfile::FlightProfile(ProfileSettings settings, std::vector<Segment> segm
         t += s.duration_s;
     }
     duration_s_ = t;
+    // Past the last segment the aircraft levels off and flies straight on at its last speed.
+    segments_.push_back({SegmentKind::cruise, 1e9, segments_.back().speed_mps, 0.0, 0.0, 10.0});
+    starts_.push_back(t);
+    transitions_.push_back(10.0);
     build_channel(speed_, 0.0, [](const Segment& s) { return s.speed_mps; });
     build_channel(vertical_, 0.0, [](const Segment& s) { return s.vertical_speed_mps; });
     build_channel(turn_, 0.0, [](const Segment& s) { return s.turn_rate_degps * kDeg; });
     build_channel(airborne_, on_ground(segments_[0].kind) ? 0.0 : 1.0,
                   [](const Segment& s) { return on_ground(s.kind) ? 0.0 : 1.0; });
+    segments_.pop_back();  // the hold segment lives on in the channels only
     const double to = (settings_.wind_from_deg + 180.0) * kDeg;
     wind_n_ = std::cos(to);
     wind_e_ = std::sin(to);

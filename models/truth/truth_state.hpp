@@ -80,8 +80,8 @@ std::span<const TruthQuantity> truth_quantities();
 std::optional<double> truth_value(const TruthState& s, std::string_view name);
 
 // A source of truth. `at(t_s)` returns the state at time t_s (seconds from the source's start); calls with
-// non-decreasing t are the fast path, any t >= 0 is allowed. Past `duration_s()` a profile holds its last
-// commanded flight condition and a CSV source holds its last row.
+// non-decreasing t are the fast path, any t >= 0 is allowed. Past `duration_s()` a profile levels off and flies
+// straight on at its last speed; a CSV source holds its last row.
 class TruthSource {
 public:
     virtual ~TruthSource() = default;
