@@ -114,6 +114,11 @@ pids+=($!)
 for _ in $(seq 50); do grep -q "rtu slave" "$dir/rtu.log" && break; sleep 0.1; done
 check_reads "-m rtu -b 38400 -P none -o 1 $dir/bus1"
 echo "rtu: ok"
+head -c 700 /dev/urandom >"$dir/bus1"  # garbage on the line; the slave must resynchronise
+sleep 0.5
+out=$(mbpoll -m rtu -b 38400 -P none -o 1 -a 1 -r 1 -c 1 -t 4:float -B -1 -q "$dir/bus1") || fail "after garbage: $out"
+[[ $(value_of 1 <<<"$out") == 123456 ]] || fail "after garbage: $out"
+echo "rtu after garbage: ok"
 
 kill "${pids[-1]}"; wait "${pids[-1]}" 2>/dev/null || true
 "$HILGATE" emulate modbus "$dir/dev.toml" --rtu "$dir/bus0" --baud 38400 --parity N --bad-crc 2>"$dir/crc.log" &
