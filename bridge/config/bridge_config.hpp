@@ -72,7 +72,7 @@ struct BenchConfig {
     double model_rate_hz = 100;
     std::uint64_t seed = 1;    // run seed: mixed into every sensor's seed; same seed, same run
     double status_rate_hz = 4;
-    double latency_allowance_ms = 20;  // wall-clock transport latency tolerated on top of a stream's max interval
+    double latency_allowance_ms = 50;  // wall-clock transport latency tolerated on top of a stream's max interval
     std::string run_dir = "runs";  // where the record and report go
     std::string control_socket;    // empty: none
 };

@@ -199,7 +199,7 @@ void A429Port::on_word(const a429::ReceivedWord& w) {
         }
         const auto meaning = b.def->ssm[a429::ssm_of(w.word)];
         Measurement m;
-        m.t_s = now_s_;
+        m.t_s = capture_time(w);
         m.value = b.unit.to_si(*value);
         m.quantum = b.unit.scale * b.def->resolution();
         m.status_valid = a429::ssm_valid(meaning);
@@ -211,7 +211,18 @@ void A429Port::on_word(const a429::ReceivedWord& w) {
     if (!matched) ++counters_.unknown_labels;
 }
 
-bool A429Port::transmit(serial::ByteStream& stream, const Bound& out, double value_si, unsigned ssm, bool corrupt) {
+double A429Port::capture_time(const a429::ReceivedWord& w) const {
+    // An emulated converter stamps each word with the simulation time it was sampled (31 bits of us, as the
+    // NAV429 recorder's clock): the latest time not after now with those low bits.
+    if (!bus_->emulate || !w.timestamp_us) return now_s_;
+    constexpr std::int64_t kWrap = std::int64_t{1} << 31;
+    const auto now_us = static_cast<std::int64_t>(std::llround(now_s_ * 1e6));
+    const std::int64_t back = ((now_us - static_cast<std::int64_t>(*w.timestamp_us)) % kWrap + kWrap) % kWrap;
+    return static_cast<double>(now_us - back) * 1e-6;
+}
+
+bool A429Port::transmit(serial::ByteStream& stream, const Bound& out, double value_si, unsigned ssm, bool corrupt,
+                        std::optional<double> t_s) {
     double value = out.unit.from_si(value_si);
     // Angles on a +-180 BNR label: republish 200 deg as -160 deg.
     if (out.def->unit == "deg" && out.def->encoding == a429::Encoding::bnr && out.def->range == 180)
@@ -223,7 +234,10 @@ bool A429Port::transmit(serial::ByteStream& stream, const Bound& out, double val
     }
     if (corrupt) *word ^= 0x80000000u;
     std::array<std::byte, 32> frame;
-    const std::size_t n = writer_framer_->encode(a429::ReceivedWord{*word, static_cast<std::uint8_t>(out.channel.value_or(0)), std::nullopt}, frame);
+    std::optional<std::uint32_t> stamp;
+    if (t_s) stamp = static_cast<std::uint32_t>(std::llround(*t_s * 1e6) & 0x7FFFFFFF);
+    const a429::ReceivedWord rx{*word, static_cast<std::uint8_t>(out.channel.value_or(0)), stamp};
+    const std::size_t n = writer_framer_->encode(rx, frame);
     auto written = stream.write(std::span(frame.data(), n));
     if (!written || *written < n) {
         ++counters_.write_drops;  // a partial frame is resynchronised away by the reader's framer
@@ -240,11 +254,11 @@ void A429Port::publish(std::size_t parameter, const Decision& d) {
     }
 }
 
-void A429Port::emulate(std::size_t parameter, double value_si, const WordFault& fault) {
+void A429Port::emulate(std::size_t parameter, double t_s, double value_si, const WordFault& fault) {
     if (!far_end_ || parameter >= input_by_parameter_.size() || !input_by_parameter_[parameter] || fault.drop) return;
     const Bound& in = *input_by_parameter_[parameter];
     const unsigned ssm = fault.force_ssm.value_or(ssm_code(*in.def, PublishStatus::normal, value_si));
-    if (transmit(*far_end_, in, value_si, ssm, fault.corrupt_parity)) ++counters_.emulated_out;
+    if (transmit(*far_end_, in, value_si, ssm, fault.corrupt_parity, t_s)) ++counters_.emulated_out;
 }
 
 }  // namespace hilgate::engine

@@ -70,7 +70,7 @@ public:
     const ReadbackCounters& readback() const { return readback_counters_; }
     void publish(std::size_t parameter, const Decision& d);
     // Emulation: transmit `value_si` for `parameter` as its input label, with bus faults.
-    void emulate(std::size_t parameter, double value_si, const WordFault& fault);
+    void emulate(std::size_t parameter, double t_s, double value_si, const WordFault& fault);
     bool emulated() const { return bus_->emulate; }
 
     const config::BusConfig& config() const { return *bus_; }
@@ -89,7 +89,9 @@ private:
     };
     void on_word(const a429::ReceivedWord& w) override;
     Bound resolve(std::size_t parameter, const config::Binding& b, bool output) const;
-    bool transmit(serial::ByteStream& stream, const Bound& out, double value_si, unsigned ssm, bool corrupt);
+    bool transmit(serial::ByteStream& stream, const Bound& out, double value_si, unsigned ssm, bool corrupt,
+                  std::optional<double> t_s = std::nullopt);
+    double capture_time(const a429::ReceivedWord& w) const;
 
     const config::BusConfig* bus_;
     a429::LabelDb db_;

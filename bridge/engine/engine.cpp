@@ -42,6 +42,7 @@ Engine::Engine(const config::BridgeConfig& config, RunOptions options)
 
     const std::size_t n = config.parameters.size();
     links_.resize(n);
+    history_.resize(n);
     publishers_.resize(n);
     for (const auto& bus : config.buses) {
         if (bus.kind == config::BusKind::a429) a429_.push_back(std::make_unique<A429Port>(bus, options.open_devices));
@@ -92,15 +93,19 @@ double Engine::clock_s() const {
     return now_s_ + std::clamp(since_tick, 0.0, model_dt_s_);
 }
 
-ReferenceValue Engine::reference(std::size_t parameter) const {
+ReferenceValue Engine::model_reference(std::size_t parameter) const {
     const ModelLink& link = links_[parameter];
     if (!link.model) return {0, std::numeric_limits<double>::infinity(), false};
     const auto r = link.model->reference(link.output);
     return {r.expected, r.sigma, link.model->available(link.output)};
 }
 
+ReferenceValue Engine::reference(std::size_t parameter, double t_s) const {
+    return history_[parameter].at(t_s, config_->parameters[parameter].circular);
+}
+
 void Engine::on_measurement(std::size_t parameter, const Measurement& m) {
-    const Decision d = channels_[parameter].on_measurement(m, reference(parameter), events_, parameter);
+    const Decision d = channels_[parameter].on_measurement(m, reference(parameter, m.t_s), events_, parameter);
     publish(parameter, d);
 }
 
@@ -112,6 +117,7 @@ void Engine::step_models(double t_s) {
     const double dt = t_s - models_t_s_;
     models_.state = models_.truth->at(t_s);
     for (auto& s : models_.sensors) s.model->step(models_.state, dt);
+    for (std::size_t i = 0; i < history_.size(); ++i) history_[i].push(t_s, model_reference(i));
     models_t_s_ = t_s;
     ++model_steps_;
 }
@@ -132,10 +138,10 @@ void Engine::model_tick(std::uint64_t expirations) {
         if (!link.model->available(link.output)) continue;
         const auto value = campaign_->apply(key, now_s_, link.model->realisation(link.output));
         if (!value) continue;  // dropout
-        e.port->emulate(e.parameter, *value, campaign_->word_fault(key, now_s_));
+        e.port->emulate(e.parameter, now_s_, *value, campaign_->word_fault(key, now_s_));
     }
     for (std::size_t i = 0; i < channels_.size(); ++i)
-        if (auto d = channels_[i].on_tick(now_s_, reference(i), events_, i)) publish(i, *d);
+        if (auto d = channels_[i].on_tick(now_s_, reference(i, now_s_), events_, i)) publish(i, *d);
     if (duration_s_ > 0 && now_s_ >= duration_s_) loop_.stop();
 }
 

@@ -13,6 +13,7 @@
 #include "bridge/engine/channel.hpp"
 #include "bridge/engine/event_loop.hpp"
 #include "bridge/engine/model_set.hpp"
+#include "bridge/engine/reference_history.hpp"
 
 namespace hilgate::engine {
 
@@ -57,7 +58,8 @@ private:
         double next_s;
     };
     void on_measurement(std::size_t parameter, const Measurement& m) override;
-    ReferenceValue reference(std::size_t parameter) const;
+    ReferenceValue model_reference(std::size_t parameter) const;  // now, from the model
+    ReferenceValue reference(std::size_t parameter, double t_s) const;  // at a capture time, from the history
     void publish(std::size_t parameter, const Decision& d);
     void model_tick(std::uint64_t expirations);
     void step_models(double t_s);
@@ -70,6 +72,7 @@ private:
     std::unique_ptr<Campaign> campaign_;
     std::vector<Channel> channels_;
     std::vector<ModelLink> links_;
+    std::vector<ReferenceHistory> history_;
     std::vector<std::unique_ptr<A429Port>> a429_;
     std::vector<std::vector<A429Port*>> publishers_;  // per parameter
     std::vector<Emulated> emulated_;
