@@ -280,4 +280,16 @@ const PulseCounters* GpioIo::pulse_counters(std::string_view pulse) const {
     return nullptr;
 }
 
+std::vector<GpioLineStatus> GpioIo::status() const {
+    using Kind = GpioLineStatus::Kind;
+    std::vector<GpioLineStatus> rows;
+    for (const auto& in : inputs_)
+        rows.push_back({Kind::input, in->logic.parameter(), in->logic.level(), in->logic.counters(), {}, {}});
+    for (const auto& out : outputs_)
+        rows.push_back({Kind::output, out->logic.name(), out->driven, {}, out->counters, {}});
+    for (const auto& p : pulses_)
+        rows.push_back({Kind::pulse, p->config.name, p->driven, {}, {}, p->counters});
+    return rows;
+}
+
 }  // namespace hilgate::gpio

@@ -78,6 +78,16 @@ struct PulseCounters {
     std::chrono::nanoseconds max_lateness{0};
 };
 
+// One row of `status`: every configured line with its level and the counters of its kind.
+struct GpioLineStatus {
+    enum class Kind : std::uint8_t { input, output, pulse } kind;
+    std::string_view name;  // parameter for inputs
+    int level;              // inputs: debounced level; outputs and pulses: what the line is driven to
+    InputCounters input;
+    OutputCounters output;
+    PulseCounters pulse;
+};
+
 class GpioIo {
   public:
     static Result<std::unique_ptr<GpioIo>> open(GpioBackend& backend, const Clock& clock,
@@ -110,6 +120,7 @@ class GpioIo {
     const InputCounters* input_counters(std::string_view parameter) const;
     const OutputCounters* output_counters(std::string_view output) const;
     const PulseCounters* pulse_counters(std::string_view pulse) const;
+    std::vector<GpioLineStatus> status() const;  // allocates: for status views, not the event path
 
   private:
     struct Input;

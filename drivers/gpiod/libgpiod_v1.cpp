@@ -45,6 +45,13 @@ GpioError os_error(int err, std::string what) {
     return GpioError{errc_of(err), err, std::move(message)};
 }
 
+// The v1 uAPI takes bias flags only from Linux 5.5, and only where the pin controller supports them.
+GpioError request_error(int err, std::string what, Bias bias) {
+    GpioError error = os_error(err, std::move(what));
+    if (err == EINVAL && bias != Bias::as_is) error.message += " (bias needs Linux 5.5+ and driver support)";
+    return error;
+}
+
 std::optional<unsigned> parse_unsigned(std::string_view text) {
     unsigned value = 0;
     const auto* end = text.data() + text.size();
@@ -223,7 +230,7 @@ Result<std::unique_ptr<GpioLine>> V1Chip::request_input(unsigned offset, const I
         who.c_str(), request_type_of(settings.edge),
         v1_request_flags(settings.active_low, settings.bias, Drive::push_pull)};
     if (gpiod_line_request(*line, &config, 0) < 0)
-        return tl::unexpected(os_error(errno, where(offset) + ": request input"));
+        return tl::unexpected(request_error(errno, where(offset) + ": request input", settings.bias));
     int fd = -1;
     if (settings.edge != Edge::none) {
         fd = gpiod_line_event_get_fd(*line);
@@ -242,7 +249,7 @@ Result<std::unique_ptr<GpioLine>> V1Chip::request_output(unsigned offset, const 
         who.c_str(), GPIOD_LINE_REQUEST_DIRECTION_OUTPUT,
         v1_request_flags(settings.active_low, settings.bias, settings.drive)};
     if (gpiod_line_request(*line, &config, settings.initial_value ? 1 : 0) < 0)
-        return tl::unexpected(os_error(errno, where(offset) + ": request output"));
+        return tl::unexpected(request_error(errno, where(offset) + ": request output", settings.bias));
     return std::make_unique<V1Line>(chip_, *line, where(offset), -1);
 }
 

@@ -142,6 +142,12 @@ TEST_CASE("gpio io: a relay and a fault lamp follow the fault schedule") {
     CHECK(relay.written == std::vector<int>{1, 0, 1});  // written only on change
     CHECK(lamp.written == std::vector<int>{1, 0, 1});
     CHECK(io->output_counters("adc_relay")->writes == 2);
+    const auto rows = io->status();
+    REQUIRE(rows.size() == 2);
+    CHECK(rows[1].name == "fault_lamp");
+    CHECK(rows[1].kind == GpioLineStatus::Kind::output);
+    CHECK(rows[1].level == 0);
+    CHECK(rows[1].output.writes == 2);
 }
 
 TEST_CASE("gpio io: a held command overrides the schedule, then hands back") {
