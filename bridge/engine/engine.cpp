@@ -107,6 +107,29 @@ ReferenceValue Engine::reference(std::size_t parameter, double t_s) const {
 void Engine::on_measurement(std::size_t parameter, const Measurement& m) {
     const Decision d = channels_[parameter].on_measurement(m, reference(parameter, m.t_s), events_, parameter);
     publish(parameter, d);
+    if (observers_.empty()) return;
+    const Channel& c = channels_[parameter];
+    const auto& v = c.validator();
+    const SampleRecord r{parameter,     m.t_s,         realtime_ns(), m.raw,       m.value,     c.last_expected(),
+                         c.last_sigma(), v.residual(), v.ratio(),     v.health(), v.reasons(), d};
+    for (auto* o : observers_) o->on_sample(r);
+    report_events();
+}
+
+void Engine::report_events() {
+    for (; events_reported_ < events_.size(); ++events_reported_)
+        for (auto* o : observers_) o->on_health(events_[events_reported_]);
+}
+
+void Engine::report_faults() {
+    const auto windows = campaign_->windows();
+    fault_active_.resize(windows.size(), false);
+    for (std::size_t i = 0; i < windows.size(); ++i) {
+        const bool active = now_s_ >= windows[i].start_s && now_s_ < windows[i].end_s;
+        if (active == fault_active_[i]) continue;
+        fault_active_[i] = active;
+        for (auto* o : observers_) o->on_fault(windows[i].name, windows[i].target, active, now_s_);
+    }
 }
 
 void Engine::publish(std::size_t parameter, const Decision& d) {
@@ -142,6 +165,10 @@ void Engine::model_tick(std::uint64_t expirations) {
     }
     for (std::size_t i = 0; i < channels_.size(); ++i)
         if (auto d = channels_[i].on_tick(now_s_, reference(i, now_s_), events_, i)) publish(i, *d);
+    if (!observers_.empty()) {
+        report_events();
+        report_faults();
+    }
     if (duration_s_ > 0 && now_s_ >= duration_s_) loop_.stop();
 }
 

@@ -13,6 +13,7 @@
 #include "bridge/engine/channel.hpp"
 #include "bridge/engine/event_loop.hpp"
 #include "bridge/engine/model_set.hpp"
+#include "bridge/engine/observer.hpp"
 #include "bridge/engine/reference_history.hpp"
 
 namespace hilgate::engine {
@@ -38,6 +39,8 @@ public:
     void run();  // until the duration ends or SIGINT / SIGTERM
     // Called at [bench] status_rate_hz while running (the live terminal table).
     void on_status(std::function<void()> f) { status_printer_ = std::move(f); }
+    // Recorders and publishers; not owned; called on the frame path (see observer.hpp).
+    void add_observer(RunObserver* o) { observers_.push_back(o); }
 
     // What happened, for the status view, the summary and the record.
     double now_s() const { return now_s_; }
@@ -61,6 +64,8 @@ private:
     ReferenceValue model_reference(std::size_t parameter) const;  // now, from the model
     ReferenceValue reference(std::size_t parameter, double t_s) const;  // at a capture time, from the history
     void publish(std::size_t parameter, const Decision& d);
+    void report_events();
+    void report_faults();
     void model_tick(std::uint64_t expirations);
     void step_models(double t_s);
     double clock_s() const;
@@ -81,6 +86,9 @@ private:
     std::int64_t tick_ns_ = 0;
     std::uint64_t late_ticks_ = 0, model_steps_ = 0;
     std::function<void()> status_printer_;
+    std::vector<RunObserver*> observers_;
+    std::size_t events_reported_ = 0;
+    std::vector<bool> fault_active_;
 };
 
 }  // namespace hilgate::engine
