@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 #include <fcntl.h>
 #include <pty.h>
+#include <termios.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -203,4 +204,37 @@ TEST_CASE("settings parser") {
     CHECK_FALSE(parse_settings(115200, "9N1", "none").has_value());
     CHECK_FALSE(parse_settings(115200, "8N1", "dtr").has_value());
     CHECK_FALSE(parse_settings(0, "8N1", "none").has_value());
+}
+
+TEST_CASE("libserialport backend on a real UART pair (HILGATE_UART_PAIR=/dev/ttyS1:/dev/ttyS2, set in the VM)") {
+    const char* pair = std::getenv("HILGATE_UART_PAIR");
+    if (!pair) {
+        MESSAGE("HILGATE_UART_PAIR not set: runs in tests/vm/serial_uart_vmtest.sh");
+        return;
+    }
+    const std::string both(pair);
+    const std::string a = both.substr(0, both.find(':')), b = both.substr(both.find(':') + 1);
+    const std::string link = std::string(std::getenv("HILGATE_VM_RUN") ? std::getenv("HILGATE_VM_RUN") : "/tmp") + "/uart-b";
+    ::unlink(link.c_str());
+    REQUIRE(::symlink(b.c_str(), link.c_str()) == 0);
+    SerialSettings s;
+    s.baud = 57600;
+    s.data_bits = 7;
+    s.parity = Parity::even;
+    s.stop_bits = 2;
+    auto tx = open_serial(a, s, Backend::libserialport);
+    auto rx = open_serial(link, s, Backend::libserialport);  // through a symlink: realpath makes this work
+    REQUIRE_MESSAGE(tx.has_value(), tx.error().message);
+    REQUIRE_MESSAGE(rx.has_value(), rx.error().message);
+    CHECK_FALSE(is_pty(a));
+    termios t{};
+    REQUIRE(::tcgetattr((*rx)->fd(), &t) == 0);
+    CHECK(::cfgetospeed(&t) == B57600);
+    CHECK((t.c_cflag & CSIZE) == CS7);
+    CHECK((t.c_cflag & (PARENB | PARODD)) == PARENB);
+    CHECK((t.c_cflag & CSTOPB) != 0);
+    const std::string text = "7-bit even parity through a 16550";
+    REQUIRE((*tx)->write_all(as_bytes(text), Clock::now() + 2s) == text.size());
+    CHECK(read_some(**rx, text.size()) == text);
+    ::unlink(link.c_str());
 }
