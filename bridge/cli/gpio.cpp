@@ -148,12 +148,12 @@ int set(int argc, char** argv) {
     std::vector<std::string> assignments;
     app.add_option("CHIP", chip_name, "chip name, label, path or number")->required();
     app.add_option("LINE=VALUE", assignments, "line name or offset, = 0|1|off|on")->required();
-    app.add_option("--hold", hold_s, "keep the lines driven for S seconds before releasing them")
-        ->check(CLI::NonNegativeNumber);
+    app.add_option("--hold", hold_s, "keep the lines driven for S seconds before releasing them");
     app.add_flag("--active-low", active_low, "values are logical: 1 = electrically low");
     app.add_option("--drive", drive, "push-pull, open-drain or open-source");
     app.add_option("--dev-dir", dev_dir, "directory holding gpiochipN devices (default /dev)");
     if (!parse(app, argc, argv, gpio_manual())) return 0;
+    if (!(hold_s >= 0)) throw UsageError("--hold must be a number of seconds >= 0");
     auto parsed_drive = parse_drive(drive);
     if (!parsed_drive) throw UsageError(parsed_drive.error());
     std::vector<LineAssignment> parsed;
@@ -281,10 +281,11 @@ int watch(int argc, char** argv) {
     app.add_option("--debounce", w.debounce, "debounce window, ms unless a unit is given (5, 5ms, 200us)");
     app.add_option("--edge", w.edge, "edges to print: rising, falling or both");
     app.add_option("--count", w.count, "stop after N printed edges");
-    app.add_option("--timeout", w.timeout_s, "stop after S seconds")->check(CLI::NonNegativeNumber);
+    app.add_option("--timeout", w.timeout_s, "stop after S seconds");
     common.add_to(app);
     options.add_to(app);
     if (!parse(app, argc, argv, gpio_manual())) return 0;
+    if (!(w.timeout_s >= 0)) throw UsageError("--timeout must be a number of seconds >= 0");
     auto debounce = parse_duration(w.debounce);
     if (!debounce) throw UsageError("--debounce: " + debounce.error());
     auto edge = parse_edge(w.edge);
@@ -324,7 +325,8 @@ DESCRIPTION
 
   list    every chip with its label and line count, then one row per line: offset, name, consumer (who
           holds it, or "unused"), direction, active-low and bias.
-  get     requests each line as an input, prints LINE=VALUE (0 or 1) and releases it.
+  get     requests each line as an input, prints LINE=VALUE (0 or 1) and releases it. A line another
+          program holds (list shows its consumer, e.g. a running `hilgate run`) is busy and cannot be read.
   set     requests each line as an output driven to VALUE (0, 1, off, on, inactive, active), keeps it for
           --hold seconds (default 0) and releases it. After release the level is up to the GPIO driver (most
           keep it); use --hold, or the bridge's outputs, to guarantee a level for a time.
