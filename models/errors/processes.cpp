@@ -3,6 +3,7 @@
 namespace hilgate::models {
 
 double RandomConstant::step(double dt_s, Rng& rng) {
+    if (sigma_ <= 0.0) return 0.0;
     age_s_ += dt_s;
     if (!drawn_ || (interval_s_ > 0.0 && age_s_ >= interval_s_)) {
         value_ = sigma_ > 0.0 ? rng.normal(sigma_) : 0.0;

@@ -2,7 +2,6 @@
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include "models/truth/wgs84.hpp"
 
@@ -36,16 +35,24 @@ void InsGnssFilter::flush() {
     const double an = sum_an_ / dt, ae = sum_ae_ / dt;
     const double r = std::sqrt(wgs84::meridian_radius_m(lat_rad_) * wgs84::prime_vertical_radius_m(lat_rad_)) + height_m_;
     const double g = wgs84::normal_gravity_mps2(lat_rad_, height_m_);
-    Matrix f = Matrix::Zero();
-    f(kPn, kVn) = 1.0;
-    f(kPe, kVe) = 1.0;
-    f(kVn, kTn) = -g;
-    f(kVe, kTe) = -g;
-    f(kVn, kPsi) = ae;
-    f(kVe, kPsi) = -an;
-    f(kTn, kVn) = 1.0 / r;
-    f(kTe, kVe) = 1.0 / r;
-    const Matrix phi = (f * dt).exp();
+    // exp(F dt) in closed form: per channel the Schuler transition of (p, v, tilt); the azimuth error acts as a
+    // constant acceleration a_cross * psi over the interval.
+    const double nu = std::sqrt(g / r), c = std::cos(nu * dt), s = std::sin(nu * dt);
+    Matrix phi = Matrix::Identity();
+    const int channels[2][3] = {{kPn, kVn, kTn}, {kPe, kVe, kTe}};
+    const double cross[2] = {ae, -an};
+    for (int ch = 0; ch < 2; ++ch) {
+        const int p = channels[ch][0], v = channels[ch][1], t = channels[ch][2];
+        phi(p, v) = s / nu;
+        phi(p, t) = -g * (1 - c) / (nu * nu);
+        phi(v, v) = c;
+        phi(v, t) = -g * s / nu;
+        phi(t, v) = nu * s / g;
+        phi(t, t) = c;
+        phi(p, kPsi) = cross[ch] * (1 - c) / (nu * nu);
+        phi(v, kPsi) = cross[ch] * s / nu;
+        phi(t, kPsi) = cross[ch] * (1 - c) / g;
+    }
     Matrix q = Matrix::Zero();
     q(kVn, kVn) = q(kVe, kVe) = s_.accel_noise_mps2 * s_.accel_noise_mps2;
     q(kTn, kTn) = q(kTe, kTe) = s_.gyro_noise_radps * s_.gyro_noise_radps;

@@ -89,13 +89,17 @@ public:
     void step(const TruthState& s, double dt_s) override {
         // The slow channels' dynamics follow altitude and speed; re-derived only on a 1 % change.
         const double ratio = s.static_pressure_pa / isa::kP0_pa;
-        const double omega = mach_omega_ * std::pow(ratio, k_omega_) * (1.0 + mach_gain_ * s.mach);
-        const double zeta = mach_zeta_ * std::pow(ratio, k_zeta_);
-        if (std::abs(omega - omega_now_) > 0.01 * omega_now_ || std::abs(zeta - zeta_now_) > 0.01 * zeta_now_) {
-            omega_now_ = omega;
-            zeta_now_ = zeta;
-            channels_[2].set_second_order(omega, zeta);
-            channels_[3].set_second_order(omega, zeta);
+        if (std::abs(ratio - ratio_now_) > 0.002 || std::abs(s.mach - mach_now_) > 0.005) {
+            ratio_now_ = ratio;
+            mach_now_ = s.mach;
+            const double omega = mach_omega_ * std::pow(ratio, k_omega_) * (1.0 + mach_gain_ * s.mach);
+            const double zeta = mach_zeta_ * std::pow(ratio, k_zeta_);
+            if (std::abs(omega - omega_now_) > 0.01 * omega_now_ || std::abs(zeta - zeta_now_) > 0.01 * zeta_now_) {
+                omega_now_ = omega;
+                zeta_now_ = zeta;
+                channels_[2].set_second_order(omega, zeta);
+                channels_[3].set_second_order(omega, zeta);
+            }
         }
         channels_[0].step(s.pressure_altitude_m, dt_s);
         channels_[1].step(s.cas_mps, dt_s);
@@ -105,7 +109,7 @@ public:
 
 private:
     double mach_omega_, mach_zeta_, k_omega_, k_zeta_, mach_gain_;
-    double omega_now_ = 0.0, zeta_now_ = 0.0;
+    double omega_now_ = 0.0, zeta_now_ = 0.0, ratio_now_ = -1.0, mach_now_ = -1.0;
 };
 
 class BaroAltimeter final : public ChannelSensor {
@@ -125,17 +129,20 @@ public:
     void step(const TruthState& s, double dt_s) override {
         const double h_km = s.pressure_altitude_m / 1000.0;
         channels_[0].set_noise_sigma(s0_ + a_ * h_km + b_ * h_km * h_km);
-        const double t = t0_ * std::pow(isa::kP0_pa / s.static_pressure_pa, k_);
-        if (std::abs(t - t_now_) > 0.01 * t_now_) {
-            t_now_ = t;
-            channels_[0].set_time_constant(t);
+        if (std::abs(s.static_pressure_pa - p_now_) > 0.002 * p_now_) {
+            p_now_ = s.static_pressure_pa;
+            const double t = t0_ * std::pow(isa::kP0_pa / s.static_pressure_pa, k_);
+            if (std::abs(t - t_now_) > 0.01 * t_now_) {
+                t_now_ = t;
+                channels_[0].set_time_constant(t);
+            }
         }
         channels_[0].step(s.pressure_altitude_m - reference_altitude_m_, dt_s);
     }
 
 private:
     double reference_altitude_m_, t0_, k_, s0_, a_, b_;
-    double t_now_ = 0.0;
+    double t_now_ = 0.0, p_now_ = 0.0;
 };
 
 class RadioAltimeter final : public ChannelSensor {

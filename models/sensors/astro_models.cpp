@@ -64,36 +64,42 @@ public:
     const std::vector<OutputInfo>& outputs() const override { return outputs_; }
 
     void step(const TruthState& s, double dt_s) override {
-        const double gmst = astro::gmst_rad(s.utc_s);
-        const auto stars = astro::bright_stars();
-        if (star_.index >= 0) {
-            const auto& st = stars[static_cast<std::size_t>(star_.index)];
-            star_.hz = astro::horizontal(s.lat_rad, s.lon_rad, gmst, st.ra_deg * kDeg, st.dec_deg * kDeg);
+        since_geometry_s_ += dt_s;
+        // The star's azimuth and altitude change slowly: the error coefficients are refreshed once a second.
+        if (!started_ || since_geometry_s_ >= 1.0) {
+            since_geometry_s_ = 0.0;
+            started_ = true;
+            update_geometry(s);
         }
-        if (fixed_star_ >= 0 && star_.index < 0) {
-            star_.index = fixed_star_;
-            return step(s, dt_s);
-        }
-        if (fixed_star_ < 0 && (star_.index < 0 || !in_band(star_.hz.altitude_rad, lo_, hi_))) choose(s, gmst);
         const double e_lat = dlat_.step(dt_s, rng_), e_lon = dlon_.step(dt_s, rng_), tilt = tilt_.step(dt_s, rng_);
-        visible_ = star_.index >= 0 && in_band(star_.hz.altitude_rad, lo_, hi_);
-        const double h = star_.hz.altitude_rad;
-        const auto k = astro::azimuth_sensitivity(s.lat_rad, star_.hz.azimuth_rad, h);
         // Heading = computed azimuth - measured course angle: psi + dB + dC.
-        const double delta_b = k.per_lon * e_lon + k.per_lat * e_lat;
-        const double delta_c = tilt * std::tan(h) + noise_.step(rng_);
+        const double delta_b = k_.per_lon * e_lon + k_.per_lat * e_lat;
+        const double delta_c = tilt * tan_h_ + noise_.step(rng_);
         expected_deg_ = wgs84::wrap_360(s.heading_rad * kRad2Deg);
         output_deg_ = wgs84::wrap_360((s.heading_rad + delta_b + delta_c) * kRad2Deg);
-        sigma_deg_ = std::sqrt(sq(k.per_lon * dlon_.sigma()) + sq(k.per_lat * dlat_.sigma()) +
-                               sq(std::tan(h) * tilt_.sigma()) + sq(noise_.sigma())) *
-                     kRad2Deg;
     }
-    Reference reference(std::size_t) const override { return {expected_deg_, sigma_deg_}; }
+    Reference reference(std::size_t) const override {
+        const double sigma = std::sqrt(sq(k_.per_lon * dlon_.sigma()) + sq(k_.per_lat * dlat_.sigma()) +
+                                       sq(tan_h_ * tilt_.sigma()) + sq(noise_.sigma()));
+        return {expected_deg_, sigma * kRad2Deg};
+    }
     double realisation(std::size_t) const override { return output_deg_; }
     bool available(std::size_t) const override { return visible_; }
 
 private:
     static double sq(double x) { return x * x; }
+    void update_geometry(const TruthState& s) {
+        const double gmst = astro::gmst_rad(s.utc_s);
+        if (fixed_star_ >= 0) star_.index = fixed_star_;
+        if (star_.index >= 0) {
+            const auto& st = astro::bright_stars()[static_cast<std::size_t>(star_.index)];
+            star_.hz = astro::horizontal(s.lat_rad, s.lon_rad, gmst, st.ra_deg * kDeg, st.dec_deg * kDeg);
+        }
+        if (fixed_star_ < 0 && (star_.index < 0 || !in_band(star_.hz.altitude_rad, lo_, hi_))) choose(s, gmst);
+        visible_ = star_.index >= 0 && in_band(star_.hz.altitude_rad, lo_, hi_);
+        k_ = astro::azimuth_sensitivity(s.lat_rad, star_.hz.azimuth_rad, star_.hz.altitude_rad);
+        tan_h_ = std::tan(star_.hz.altitude_rad);
+    }
     void choose(const TruthState& s, double gmst) {
         star_ = {};
         const auto stars = astro::bright_stars();
@@ -111,8 +117,10 @@ private:
     RandomConstant dlat_, dlon_, tilt_;
     WhiteNoise noise_;
     StarView star_;
-    bool visible_ = false;
-    double expected_deg_ = 0.0, output_deg_ = 0.0, sigma_deg_ = 0.0;
+    bool visible_ = false, started_ = false;
+    double since_geometry_s_ = 0.0, tan_h_ = 0.0;
+    astro::AzimuthSensitivity k_{};
+    double expected_deg_ = 0.0, output_deg_ = 0.0;
     std::vector<OutputInfo> outputs_;
 };
 

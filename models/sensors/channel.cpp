@@ -21,6 +21,13 @@ Channel::Channel(ChannelErrors errors, ChannelDynamics dynamics, Wrap wrap, std:
       link_ref_(dynamics.omega_radps, dynamics.zeta),
       link_real_(dynamics.omega_radps, dynamics.zeta) {}
 
+Reference Channel::reference() const {
+    const double noise = errors_.noise_sigma + errors_.noise_percent / 100.0 * magnitude_;
+    const double relative = errors_.bias_percent / 100.0 * magnitude_;
+    return {reference_, std::sqrt(errors_.bias_sigma * errors_.bias_sigma + relative * relative +
+                                  errors_.markov_sigma * errors_.markov_sigma + noise * noise)};
+}
+
 void Channel::set_time_constant(double time_constant_s) {
     if (time_constant_s == dynamics_.time_constant_s) return;
     dynamics_.time_constant_s = time_constant_s;
@@ -67,9 +74,7 @@ void Channel::step(double truth, double dt_s) {
     const double constant = bias_.step(dt_s, rng_) + bias_rel_.step(dt_s, rng_) * magnitude;
     const double slow = markov_.step(dt_s, rng_);
     const double noise_sigma = errors_.noise_sigma + errors_.noise_percent / 100.0 * magnitude;
-    const double bias_total = std::hypot(errors_.bias_sigma, errors_.bias_percent / 100.0 * magnitude);
-    sigma_ = std::sqrt(bias_total * bias_total + errors_.markov_sigma * errors_.markov_sigma +
-                       noise_sigma * noise_sigma);
+    magnitude_ = magnitude;
     double ref = truth;
     double real = truth;
     switch (dynamics_.kind) {

@@ -41,7 +41,7 @@ public:
     // Changes the link's dynamics (time constant or omega/zeta) without resetting its state.
     void set_time_constant(double time_constant_s);
     void set_second_order(double omega_radps, double zeta);
-    Reference reference() const { return {reference_, sigma_}; }
+    Reference reference() const;
     double realisation() const { return realisation_; }
     double total_error() const { return realisation_ - reference_; }
     const ChannelErrors& errors() const { return errors_; }
@@ -62,7 +62,7 @@ private:
     double since_pulse_s_ = 0.0;
     bool started_ = false;
     double last_truth_ = 0.0;  // unwrapped
-    double reference_ = 0.0, realisation_ = 0.0, sigma_ = 0.0;
+    double reference_ = 0.0, realisation_ = 0.0, magnitude_ = 0.0;
 };
 
 // A model made of independent channels, one per output (most of the seed's sensors).

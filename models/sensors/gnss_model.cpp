@@ -70,9 +70,13 @@ public:
 
     void step(const TruthState& s, double dt_s) override {
         if (started_) clock_bias_ += clock_drift_ * dt_s;
-        for (int i = 0; i < constellation_.satellites; ++i) bias_[static_cast<std::size_t>(i)].step(dt_s, rng_);
         since_fix_s_ += dt_s;
+        since_bias_s_ += dt_s;
         if (!started_ || since_fix_s_ >= period_s_) {
+            // The slowly varying errors advance only when a fix needs them: exact for any interval.
+            for (int i = 0; i < constellation_.satellites; ++i)
+                bias_[static_cast<std::size_t>(i)].step(since_bias_s_, rng_);
+            since_bias_s_ = 0.0;
             since_fix_s_ = started_ ? std::fmod(since_fix_s_, period_s_) : 0.0;
             fix(s);
         }
@@ -171,7 +175,7 @@ private:
     gnss::WalkerConstellation constellation_;
     std::array<GaussMarkov, gnss::kMaxSatellites> bias_{};
     double mask_, noise_, rate_noise_, period_s_, sigma_bias_ = 0.0;
-    double clock_bias_ = 0.0, clock_drift_ = 0.0, since_fix_s_ = 0.0;
+    double clock_bias_ = 0.0, clock_drift_ = 0.0, since_fix_s_ = 0.0, since_bias_s_ = 0.0;
     bool started_ = false, valid_ = false;
     std::size_t visible_ = 0;
     gnss::Solution sol_;

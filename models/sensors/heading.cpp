@@ -52,8 +52,8 @@ public:
     const std::vector<OutputInfo>& outputs() const override { return outputs_; }
 
     void step(const TruthState& s, double dt_s) override {
-        const double lon_rate =
-            s.v_east_mps / ((wgs84::prime_vertical_radius_m(s.lat_rad) + s.height_m) * std::cos(s.lat_rad));
+        const double lon_rate = s.v_east_mps / ((wgs84::prime_vertical_radius_from_sin_m(-s.ecef_to_ned[8]) + s.height_m) *
+                                                s.ecef_to_ned[2]);
         const double methodical = heading::methodical_rate_radps(s.lat_rad, lon_rate, compensator_lat_);
         const double cardan = heading::cardan_error_rad(s.heading_rad, s.roll_rad);
         const double drift = drift_const_ + drift_markov_.step(dt_s, rng_);

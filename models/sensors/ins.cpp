@@ -65,9 +65,10 @@ public:
     const std::vector<OutputInfo>& outputs() const override { return outputs_; }
 
     void step(const TruthState& s, double dt_s) override {
-        const double r = std::sqrt(wgs84::meridian_radius_m(s.lat_rad) * wgs84::prime_vertical_radius_m(s.lat_rad)) +
-                         s.height_m;
-        const double g = wgs84::normal_gravity_mps2(s.lat_rad, s.height_m);
+        const double sin_lat = -s.ecef_to_ned[8];
+        const double r = std::sqrt(wgs84::meridian_radius_from_sin_m(sin_lat) *
+                                   wgs84::prime_vertical_radius_from_sin_m(sin_lat)) + s.height_m;
+        const double g = wgs84::normal_gravity_from_sin_mps2(sin_lat, s.height_m);
         const double nu = std::sqrt(g / r);
         if (started_) {
             if (dt_s != dt_cached_ || std::abs(nu - nu_) > 1e-6 * nu_) {

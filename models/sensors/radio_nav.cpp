@@ -114,13 +114,10 @@ public:
         channels_[0].step(s.ground_speed_mps, dt_s);
         channels_[1].step(s.drift_angle_rad * kRad2Deg, dt_s);
         // Ground velocity in body axes (x forward, y right, z down).
-        const double cp = std::cos(s.heading_rad), sp = std::sin(s.heading_rad);
-        const double ct = std::cos(s.pitch_rad), st = std::sin(s.pitch_rad);
-        const double cr = std::cos(s.roll_rad), sr = std::sin(s.roll_rad);
-        const double n = s.v_north_mps, e = s.v_east_mps, d = s.v_down_mps;
-        channels_[2].step(ct * cp * n + ct * sp * e - st * d, dt_s);
-        channels_[3].step((sr * st * cp - cr * sp) * n + (sr * st * sp + cr * cp) * e + sr * ct * d, dt_s);
-        channels_[4].step((cr * st * cp + sr * sp) * n + (cr * st * sp - sr * cp) * e + cr * ct * d, dt_s);
+        const auto v = detail::rotate(s.ned_to_body, {s.v_north_mps, s.v_east_mps, s.v_down_mps});
+        channels_[2].step(v[0], dt_s);
+        channels_[3].step(v[1], dt_s);
+        channels_[4].step(v[2], dt_s);
         const bool ok = std::abs(s.roll_rad) <= max_roll_rad_;
         for (auto& a : available_) a = ok;
     }
@@ -132,7 +129,7 @@ private:
 class ShortRangeNav final : public ChannelSensor {
 public:
     ShortRangeNav(const Params& p, std::uint64_t seed)
-        : beacon_{param(p, "beacon_lat_deg") * kDeg, param(p, "beacon_lon_deg") * kDeg, param(p, "beacon_height_m")},
+        : beacon_({param(p, "beacon_lat_deg") * kDeg, param(p, "beacon_lon_deg") * kDeg, param(p, "beacon_height_m")}),
           max_range_m_(param(p, "max_range_m")) {
         const auto d = lag_or_pulse(param(p, "time_constant_s"), param(p, "pulse_rate_hz"));
         auto errors = [&](std::string_view prefix, std::string_view unit) {
@@ -144,15 +141,15 @@ public:
         add_output("azimuth_deg", "deg", Channel(errors("azimuth_", "_deg"), d, Wrap::deg360, mix_seed(seed, 2)));
     }
     void step(const TruthState& s, double dt_s) override {
-        const auto los = detail::sight(beacon_, detail::own_position(s));
+        const auto los = detail::sight_from(beacon_, s);
         channels_[0].step(los.range_m, dt_s);
-        channels_[1].step(los.azimuth_rad * kRad2Deg, dt_s);
+        channels_[1].step(los.azimuth_rad() * kRad2Deg, dt_s);
         const bool ok = los.range_m <= std::min(max_range_m_, detail::radio_horizon_m(s.height_above_terrain_m, 10.0));
         available_[0] = available_[1] = ok;
     }
 
 private:
-    wgs84::Geodetic beacon_;
+    detail::Site beacon_;
     double max_range_m_;
 };
 
@@ -184,8 +181,8 @@ private:
 class Radar final : public ChannelSensor {
 public:
     Radar(const Params& p, std::uint64_t seed)
-        : landmark_{param(p, "landmark_lat_deg") * kDeg, param(p, "landmark_lon_deg") * kDeg,
-                    param(p, "landmark_height_m")},
+        : landmark_({param(p, "landmark_lat_deg") * kDeg, param(p, "landmark_lon_deg") * kDeg,
+                     param(p, "landmark_height_m")}),
           max_range_m_(param(p, "max_range_m")) {
         const auto d = lag_or_pulse(param(p, "time_constant_s"), param(p, "pulse_rate_hz"));
         auto errors = [&](std::string_view prefix, std::string_view unit) {
@@ -197,15 +194,15 @@ public:
         add_output("azimuth_deg", "deg", Channel(errors("azimuth_", "_deg"), d, Wrap::deg180, mix_seed(seed, 2)));
     }
     void step(const TruthState& s, double dt_s) override {
-        const auto los = detail::sight(detail::own_position(s), landmark_);
+        const auto los = detail::sight_to(s, landmark_.ecef);
         channels_[0].step(los.range_m, dt_s);
-        channels_[1].step(wgs84::wrap_pi(los.azimuth_rad - s.heading_rad) * kRad2Deg, dt_s);
+        channels_[1].step(wgs84::wrap_pi(los.azimuth_rad() - s.heading_rad) * kRad2Deg, dt_s);
         const bool ok = los.range_m <= std::min(max_range_m_, detail::radio_horizon_m(s.height_above_terrain_m, 0.0));
         available_[0] = available_[1] = ok;
     }
 
 private:
-    wgs84::Geodetic landmark_;
+    detail::Site landmark_;
     double max_range_m_;
 };
 
@@ -225,10 +222,10 @@ public:
     }
     void step(const TruthState& s, double dt_s) override {
         const auto los =
-            detail::sight(detail::own_position(s), {s.other_lat_rad, s.other_lon_rad, s.other_height_m});
+            detail::sight_to(s, wgs84::ecef_from_geodetic({s.other_lat_rad, s.other_lon_rad, s.other_height_m}));
         channels_[0].step(los.range_m, dt_s);
-        channels_[1].step(wgs84::wrap_pi(los.azimuth_rad - s.heading_rad) * kRad2Deg, dt_s);
-        channels_[2].step(los.elevation_rad * kRad2Deg, dt_s);
+        channels_[1].step(wgs84::wrap_pi(los.azimuth_rad() - s.heading_rad) * kRad2Deg, dt_s);
+        channels_[2].step(los.elevation_rad() * kRad2Deg, dt_s);
         const bool ok = los.range_m <= std::min(max_range_m_, detail::radio_horizon_m(s.height_above_terrain_m,
                                                                                       s.other_height_m));
         for (auto& a : available_) a = ok;

@@ -40,7 +40,8 @@ double geopotential_m(double z) { return 6356766.0 * z / (6356766.0 + z); }
 
 double impact_pressure_from_cas_pa(double cas) {
     const double r = cas / kA0_mps;
-    return kP0_pa * (std::pow(1.0 + 0.2 * r * r, 3.5) - 1.0);
+    const double x = 1.0 + 0.2 * r * r;
+    return kP0_pa * (x * x * x * std::sqrt(x) - 1.0);
 }
 
 double cas_from_impact_pressure_mps(double qc) {
@@ -51,7 +52,10 @@ double mach_from_impact_pressure(double qc, double p) {
     return std::sqrt(std::max(0.0, 5.0 * (std::pow(qc / p + 1.0, 2.0 / 7.0) - 1.0)));
 }
 
-double impact_pressure_from_mach_pa(double m, double p) { return p * (std::pow(1.0 + 0.2 * m * m, 3.5) - 1.0); }
+double impact_pressure_from_mach_pa(double m, double p) {
+    const double x = 1.0 + 0.2 * m * m;
+    return p * (x * x * x * std::sqrt(x) - 1.0);  // x^3.5
+}
 
 double cas_from_tas_mps(double tas, double p, double t) {
     const double mach = tas / speed_of_sound_mps(t);

@@ -143,12 +143,9 @@ void CsvTruth::derive_missing(bool have_velocity, bool have_heading) {
         const double psi_dot = wgs84::wrap_pi(rb.heading_rad - ra.heading_rad) / dt;
         const double theta_dot = (rb.pitch_rad - ra.pitch_rad) / dt;
         const double phi_dot = wgs84::wrap_pi(rb.roll_rad - ra.roll_rad) / dt;
-        const double st = std::sin(r.pitch_rad), ct = std::cos(r.pitch_rad);
-        const double sr = std::sin(r.roll_rad), cr = std::cos(r.roll_rad);
         r.heading_rate_radps = psi_dot;
-        r.roll_rate_radps = phi_dot - psi_dot * st;
-        r.pitch_rate_radps = theta_dot * cr + psi_dot * ct * sr;
-        r.yaw_rate_radps = -theta_dot * sr + psi_dot * ct * cr;
+        r.pitch_angle_rate_radps = theta_dot;
+        r.roll_angle_rate_radps = phi_dot;
     }
     for (auto& r : rows_) complete_truth(r, atmosphere_);
 }

@@ -12,7 +12,6 @@ namespace {
 using wgs84::kDeg;
 constexpr double kG = 9.80665;
 constexpr double kNodeStep_s = 1.0;
-constexpr double kDiff_s = 1e-3;
 
 // Quintic smoothstep S(x) = 10x^3 - 15x^4 + 6x^5, its derivative and its integral from 0.
 double s5(double x) { return x * x * x * (10.0 + x * (-15.0 + 6.0 * x)); }
@@ -111,10 +110,15 @@ FlightProfile::FlightProfile(ProfileSettings settings, std::vector<Segment> segm
     const double to = (settings_.wind_from_deg + 180.0) * kDeg;
     wind_n_ = std::cos(to);
     wind_e_ = std::sin(to);
+    other_v_n_ = settings_.other_speed_mps * std::cos(settings_.other_heading_deg * kDeg);
+    other_v_e_ = settings_.other_speed_mps * std::sin(settings_.other_heading_deg * kDeg);
     origin_ = {settings_.start_lat_deg * kDeg, settings_.start_lon_deg * kDeg, settings_.field_elevation_m};
     north_scale_ = wgs84::meridian_radius_m(origin_.lat_rad);
     east_scale_ = wgs84::prime_vertical_radius_m(origin_.lat_rad) * std::cos(origin_.lat_rad);
-    nodes_.push_back({origin_.lat_rad, origin_.lon_rad});
+    Node first{origin_.lat_rad, origin_.lon_rad, 0.0, 0.0, settings_.field_elevation_m, 0.0, 0.0};
+    ground_velocity(kinematics(0.0), first.v_n, first.v_e);
+    first.h = kinematics(0.0).h;
+    nodes_.push_back(with_radii(first));
 }
 
 std::size_t FlightProfile::segment_at(double t_s) const {
@@ -132,58 +136,89 @@ FlightProfile::Command FlightProfile::command(const Channel& c, std::size_t i, d
     return {v1, 0.0, c.integral_at_start[i] + v0 * tr + (v1 - v0) * tr * 0.5 + v1 * (tau - tr)};
 }
 
-double FlightProfile::height_at(double t_s) const {
-    const std::size_t i = segment_at(t_s);
-    return settings_.field_elevation_m + command(vertical_, i, t_s - starts_[i]).integral;
+FlightProfile::Node FlightProfile::with_radii(Node n) {
+    n.north_radius = wgs84::meridian_radius_m(n.lat_rad) + n.h;
+    n.east_radius = (wgs84::prime_vertical_radius_m(n.lat_rad) + n.h) * std::cos(n.lat_rad);
+    return n;
 }
 
-void FlightProfile::horizontal_velocity(double t_s, double& v_n, double& v_e) const {
+FlightProfile::Kinematics FlightProfile::kinematics(double t_s) const {
     const std::size_t i = segment_at(t_s);
     const double tau = t_s - starts_[i];
-    const double v = command(speed_, i, tau).value;
-    const double psi = settings_.start_heading_deg * kDeg + command(turn_, i, tau).integral;
-    const double air = command(airborne_, i, tau).value;
-    const double h = settings_.field_elevation_m + command(vertical_, i, tau).integral;
-    const double w = air * (settings_.wind_speed_mps +
-                            settings_.wind_shear_mps_per_km * std::max(0.0, h - settings_.field_elevation_m) / 1e3);
-    v_n = v * std::cos(psi) + w * wind_n_;
-    v_e = v * std::sin(psi) + w * wind_e_;
+    const auto v = command(speed_, i, tau), vs = command(vertical_, i, tau), turn = command(turn_, i, tau);
+    const auto air = command(airborne_, i, tau);
+    Kinematics k;
+    k.v = v.value;
+    k.v_dot = v.rate;
+    k.psi = settings_.start_heading_deg * kDeg + turn.integral;
+    k.psi_dot = turn.value;
+    k.psi_ddot = turn.rate;
+    k.vs = vs.value;
+    k.vs_dot = vs.rate;
+    k.air = air.value;
+    k.air_dot = air.rate;
+    k.h = settings_.field_elevation_m + vs.integral;
+    return k;
 }
 
-// Simpson's rule on the velocity over [t0, t1] (<= 1 s), radii from the start of the interval.
-FlightProfile::Node FlightProfile::advance(const Node& from, double t0, double t1) const {
-    double n0, e0, nm, em, n1, e1;
-    horizontal_velocity(t0, n0, e0);
-    horizontal_velocity(0.5 * (t0 + t1), nm, em);
-    horizontal_velocity(t1, n1, e1);
+void FlightProfile::ground_velocity(const Kinematics& k, double& v_n, double& v_e) const {
+    const double above = std::max(0.0, k.h - settings_.field_elevation_m);
+    const double w = k.air * (settings_.wind_speed_mps + settings_.wind_shear_mps_per_km * above / 1e3);
+    v_n = k.v * std::cos(k.psi) + w * wind_n_;
+    v_e = k.v * std::sin(k.psi) + w * wind_e_;
+}
+
+// Simpson's rule on the velocity over [t0, t1] (<= 1 s) from a node whose velocity is known; radii from the
+// start of the interval. Returns the node at t1 with its velocity.
+FlightProfile::Node FlightProfile::advance(const Node& from, double t0, double t1, const Kinematics& end) const {
+    double nm, em, n1, e1;
+    ground_velocity(kinematics(0.5 * (t0 + t1)), nm, em);
+    ground_velocity(end, n1, e1);
     const double dt = t1 - t0;
-    const double dn = dt / 6.0 * (n0 + 4.0 * nm + n1);
-    const double de = dt / 6.0 * (e0 + 4.0 * em + e1);
-    const double h = height_at(t0);
-    const double m = wgs84::meridian_radius_m(from.lat_rad) + h;
-    const double n = (wgs84::prime_vertical_radius_m(from.lat_rad) + h) * std::cos(from.lat_rad);
-    return {from.lat_rad + dn / m, from.lon_rad + de / n};
+    const double dn = dt / 6.0 * (from.v_n + 4.0 * nm + n1);
+    const double de = dt / 6.0 * (from.v_e + 4.0 * em + e1);
+    const Node next{from.lat_rad + dn / from.north_radius, from.lon_rad + de / from.east_radius, n1, e1, end.h, 0, 0};
+    return next;
 }
 
-void FlightProfile::attitude(double t_s, double& heading, double& pitch, double& roll) const {
-    const std::size_t i = segment_at(t_s);
-    const double tau = t_s - starts_[i];
-    const double v = command(speed_, i, tau).value;
-    const auto turn = command(turn_, i, tau);
-    const double air = command(airborne_, i, tau).value;
-    const double vs = command(vertical_, i, tau).value;
-    heading = settings_.start_heading_deg * kDeg + turn.integral;
-    const double v_safe = std::max(v, 1.0);
-    const double aoa = std::min(settings_.reference_aoa_deg * std::pow(settings_.reference_aoa_speed_mps / v_safe, 2.0),
-                                12.0) * kDeg;
-    pitch = std::atan2(vs, v_safe) + air * aoa;
-    roll = air * std::atan(v * turn.value / kG);
+void FlightProfile::fill_motion(const Kinematics& k, TruthState& s) const {
+    const double above = std::max(0.0, k.h - settings_.field_elevation_m);
+    const double w = k.air * (settings_.wind_speed_mps + settings_.wind_shear_mps_per_km * above / 1e3);
+    const double w_dot = k.air_dot * (settings_.wind_speed_mps + settings_.wind_shear_mps_per_km * above / 1e3) +
+                         k.air * settings_.wind_shear_mps_per_km * (above > 0.0 ? k.vs : 0.0) / 1e3;
+    const double cp = std::cos(k.psi), sp = std::sin(k.psi);
+    s.v_north_mps = k.v * cp + w * wind_n_;
+    s.v_east_mps = k.v * sp + w * wind_e_;
+    s.v_down_mps = -k.vs;
+    s.a_north_mps2 = k.v_dot * cp - k.v * k.psi_dot * sp + w_dot * wind_n_;
+    s.a_east_mps2 = k.v_dot * sp + k.v * k.psi_dot * cp + w_dot * wind_e_;
+    s.a_down_mps2 = -k.vs_dot;
+    s.wind_north_mps = w * wind_n_;
+    s.wind_east_mps = w * wind_e_;
+
+    // Attitude: pitch = flight-path angle + angle of attack (~1/V^2), roll of a coordinated turn; analytic rates.
+    const double v_safe = std::max(k.v, 1.0), v_safe_dot = k.v > 1.0 ? k.v_dot : 0.0;
+    const double r = settings_.reference_aoa_speed_mps / v_safe;
+    const double aoa_free = settings_.reference_aoa_deg * r * r * kDeg;
+    const double aoa = std::min(aoa_free, 12.0 * kDeg);
+    const double aoa_dot = aoa_free < 12.0 * kDeg ? -2.0 * aoa * v_safe_dot / v_safe : 0.0;
+    const double theta_dot = (v_safe * k.vs_dot - k.vs * v_safe_dot) / (v_safe * v_safe + k.vs * k.vs) +
+                             k.air_dot * aoa + k.air * aoa_dot;
+    const double x = k.v * k.psi_dot / kG;
+    const double x_dot = (k.v_dot * k.psi_dot + k.v * k.psi_ddot) / kG;
+    const double phi_dot = k.air_dot * std::atan(x) + k.air * x_dot / (1.0 + x * x);
+    s.heading_rad = wgs84::wrap_two_pi(k.psi);
+    s.pitch_rad = std::atan2(k.vs, v_safe) + k.air * aoa;
+    s.roll_rad = k.air * std::atan(x);
+    s.heading_rate_radps = k.psi_dot;
+    s.pitch_angle_rate_radps = theta_dot;
+    s.roll_angle_rate_radps = phi_dot;
 }
 
 double FlightProfile::terrain_height_m(double lat_rad, double lon_rad) const {
     const double north = (lat_rad - origin_.lat_rad) * north_scale_;
     const double east = (lon_rad - origin_.lon_rad) * east_scale_;
-    const double d = std::hypot(north, east);
+    const double d = std::sqrt(north * north + east * east);
     const double fade = s5(std::clamp((d - 2000.0) / 4000.0, 0.0, 1.0));
     const double k = 2.0 * wgs84::kPi / settings_.terrain_wavelength_m;
     const double hills = 0.6 * std::sin(k * north + 0.3) + 0.4 * std::sin(0.7 * k * east + 1.1);
@@ -194,60 +229,28 @@ TruthState FlightProfile::at(double t_s) {
     t_s = std::max(0.0, t_s);
     const auto k = static_cast<std::size_t>(std::floor(t_s / kNodeStep_s));
     while (nodes_.size() <= k) {
-        const double t0 = static_cast<double>(nodes_.size() - 1) * kNodeStep_s;
-        nodes_.push_back(advance(nodes_.back(), t0, t0 + kNodeStep_s));
+        const double t1 = static_cast<double>(nodes_.size()) * kNodeStep_s;
+        nodes_.push_back(with_radii(advance(nodes_.back(), t1 - kNodeStep_s, t1, kinematics(t1))));
     }
     const double tk = static_cast<double>(k) * kNodeStep_s;
-    const Node pos = t_s > tk ? advance(nodes_[k], tk, t_s) : nodes_[k];
+    const Kinematics now = kinematics(t_s);
+    const Node pos = t_s > tk ? advance(nodes_[k], tk, t_s, now) : nodes_[k];
 
     TruthState s;
     s.t_s = t_s;
     s.utc_s = settings_.start_utc_s + t_s;
     s.lat_rad = pos.lat_rad;
     s.lon_rad = pos.lon_rad;
-    s.height_m = height_at(t_s);
-    horizontal_velocity(t_s, s.v_north_mps, s.v_east_mps);
-    const std::size_t i = segment_at(t_s);
-    const auto vs = command(vertical_, i, t_s - starts_[i]);
-    s.v_down_mps = -vs.value;
-    s.a_down_mps2 = -vs.rate;
-
-    // Accelerations and body rates by central differences of the analytic commands.
-    double np, ep, nm, em;
-    horizontal_velocity(t_s + kDiff_s, np, ep);
-    horizontal_velocity(std::max(0.0, t_s - kDiff_s), nm, em);
-    const double span = t_s + kDiff_s - std::max(0.0, t_s - kDiff_s);
-    s.a_north_mps2 = (np - nm) / span;
-    s.a_east_mps2 = (ep - em) / span;
-    double hp, tp, rp, hm, tm, rm;
-    attitude(t_s, s.heading_rad, s.pitch_rad, s.roll_rad);
-    attitude(t_s + kDiff_s, hp, tp, rp);
-    attitude(std::max(0.0, t_s - kDiff_s), hm, tm, rm);
-    const double psi_dot = (hp - hm) / span, theta_dot = (tp - tm) / span, phi_dot = (rp - rm) / span;
-    s.heading_rate_radps = psi_dot;
-    const double st = std::sin(s.pitch_rad), ct = std::cos(s.pitch_rad);
-    const double sr = std::sin(s.roll_rad), cr = std::cos(s.roll_rad);
-    s.roll_rate_radps = phi_dot - psi_dot * st;
-    s.pitch_rate_radps = theta_dot * cr + psi_dot * ct * sr;
-    s.yaw_rate_radps = -theta_dot * sr + psi_dot * ct * cr;
-    s.heading_rad = wgs84::wrap_two_pi(s.heading_rad);
-
-    const double air = command(airborne_, i, t_s - starts_[i]).value;
-    const double w = air * (settings_.wind_speed_mps + settings_.wind_shear_mps_per_km *
-                                                           std::max(0.0, s.height_m - settings_.field_elevation_m) / 1e3);
-    s.wind_north_mps = w * wind_n_;
-    s.wind_east_mps = w * wind_e_;
+    s.height_m = now.h;
+    fill_motion(now, s);
     s.magnetic_variation_rad = settings_.magnetic_variation_deg * kDeg;
     s.terrain_height_m = terrain_height_m(s.lat_rad, s.lon_rad);
 
-    const double oh = settings_.other_heading_deg * kDeg;
-    const double on = settings_.other_start_north_m + settings_.other_speed_mps * std::cos(oh) * t_s;
-    const double oe = settings_.other_start_east_m + settings_.other_speed_mps * std::sin(oh) * t_s;
-    s.other_lat_rad = origin_.lat_rad + on / north_scale_;
-    s.other_lon_rad = origin_.lon_rad + oe / east_scale_;
+    s.other_v_north_mps = other_v_n_;
+    s.other_v_east_mps = other_v_e_;
+    s.other_lat_rad = origin_.lat_rad + (settings_.other_start_north_m + other_v_n_ * t_s) / north_scale_;
+    s.other_lon_rad = origin_.lon_rad + (settings_.other_start_east_m + other_v_e_ * t_s) / east_scale_;
     s.other_height_m = settings_.other_height_m;
-    s.other_v_north_mps = settings_.other_speed_mps * std::cos(oh);
-    s.other_v_east_mps = settings_.other_speed_mps * std::sin(oh);
     complete_truth(s, {settings_.qnh_pa, settings_.isa_deviation_k});
     return s;
 }

@@ -76,15 +76,20 @@ private:
         double value, rate, integral;
     };
     struct Node {
-        double lat_rad, lon_rad;
+        double lat_rad, lon_rad, v_n, v_e, h;
+        double north_radius, east_radius;  // metres per radian of latitude / longitude at the node
+    };
+    static Node with_radii(Node n);
+    struct Kinematics {  // every commanded quantity at one time, with its rate
+        double v, v_dot, psi, psi_dot, psi_ddot, vs, vs_dot, air, air_dot, h;
     };
     Command command(const Channel& c, std::size_t segment, double tau) const;
     std::size_t segment_at(double t_s) const;
-    void horizontal_velocity(double t_s, double& v_n, double& v_e) const;
-    double height_at(double t_s) const;
-    Node advance(const Node& from, double t0, double t1) const;
+    Kinematics kinematics(double t_s) const;
+    void ground_velocity(const Kinematics& k, double& v_n, double& v_e) const;
+    Node advance(const Node& from, double t0, double t1, const Kinematics& end) const;
+    void fill_motion(const Kinematics& k, TruthState& s) const;
     void build_channel(Channel& c, double initial, double (*pick)(const Segment&));
-    void attitude(double t_s, double& heading, double& pitch, double& roll) const;
 
     ProfileSettings settings_;
     std::vector<Segment> segments_;
@@ -92,7 +97,7 @@ private:
     std::vector<double> transitions_;
     Channel speed_, vertical_, turn_, airborne_;
     double duration_s_ = 0.0;
-    double wind_n_ = 0.0, wind_e_ = 0.0;
+    double wind_n_ = 0.0, wind_e_ = 0.0, other_v_n_ = 0.0, other_v_e_ = 0.0;
     wgs84::Geodetic origin_;
     double north_scale_ = 1.0, east_scale_ = 1.0;  // metres per radian at the start point
     std::vector<Node> nodes_;  // at integer seconds

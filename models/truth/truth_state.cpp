@@ -10,7 +10,11 @@ namespace hilgate::models {
 
 void complete_truth(TruthState& s, const AtmosphereConditions& atm) {
     using namespace wgs84;
-    const double msl_pressure_altitude = isa::pressure_altitude_m(atm.qnh_pa);
+    const double msl_pressure_altitude = atm.qnh_pa == isa::kP0_pa ? 0.0 : isa::pressure_altitude_m(atm.qnh_pa);
+    const double sl = std::sin(s.lat_rad), cl = std::cos(s.lat_rad), so = std::sin(s.lon_rad), co = std::cos(s.lon_rad);
+    const double n = prime_vertical_radius_from_sin_m(sl);
+    s.ecef_m = {(n + s.height_m) * cl * co, (n + s.height_m) * cl * so, (n * (1.0 - kEccentricity2) + s.height_m) * sl};
+    s.ecef_to_ned = {-sl * co, -sl * so, cl, -so, co, 0.0, -cl * co, -cl * so, -sl};
     const double geopotential = isa::geopotential_m(s.height_m);
     s.pressure_altitude_m = msl_pressure_altitude + geopotential * isa::kT0_k / (isa::kT0_k + atm.isa_deviation_k);
     s.static_pressure_pa = isa::pressure_pa(s.pressure_altitude_m);
@@ -23,21 +27,27 @@ void complete_truth(TruthState& s, const AtmosphereConditions& atm) {
     const double a = isa::speed_of_sound_mps(s.static_temperature_k);
     s.mach = s.tas_mps / a;
     s.cas_mps = isa::cas_from_impact_pressure_mps(isa::impact_pressure_from_mach_pa(s.mach, s.static_pressure_pa));
-    s.ground_speed_mps = std::hypot(s.v_north_mps, s.v_east_mps);
+    s.ground_speed_mps = std::sqrt(s.v_north_mps * s.v_north_mps + s.v_east_mps * s.v_east_mps);
     s.vertical_speed_mps = -s.v_down_mps;
     s.track_rad = s.ground_speed_mps > 1e-6 ? wrap_two_pi(std::atan2(s.v_east_mps, s.v_north_mps)) : s.heading_rad;
     s.drift_angle_rad = wrap_pi(s.track_rad - s.heading_rad);
     s.magnetic_heading_rad = wrap_two_pi(s.heading_rad - s.magnetic_variation_rad);
 
-    // Specific force f = a - g in NED, rotated into body axes (x forward, y right, z down).
-    const double g = normal_gravity_mps2(s.lat_rad, s.height_m);
+    // Specific force f = a - g in NED, rotated into body axes (x forward, y right, z down); body rates.
+    const double g = normal_gravity_from_sin_mps2(sl, s.height_m);
     const std::array<double, 3> f{s.a_north_mps2, s.a_east_mps2, s.a_down_mps2 - g};
     const double cp = std::cos(s.heading_rad), sp = std::sin(s.heading_rad);
     const double ct = std::cos(s.pitch_rad), st = std::sin(s.pitch_rad);
     const double cr = std::cos(s.roll_rad), sr = std::sin(s.roll_rad);
-    s.specific_force_x_mps2 = ct * cp * f[0] + ct * sp * f[1] - st * f[2];
-    s.specific_force_y_mps2 = (sr * st * cp - cr * sp) * f[0] + (sr * st * sp + cr * cp) * f[1] + sr * ct * f[2];
-    s.specific_force_z_mps2 = (cr * st * cp + sr * sp) * f[0] + (cr * st * sp - sr * cp) * f[1] + cr * ct * f[2];
+    s.ned_to_body = {ct * cp, ct * sp, -st, sr * st * cp - cr * sp, sr * st * sp + cr * cp, sr * ct,
+                     cr * st * cp + sr * sp, cr * st * sp - sr * cp, cr * ct};
+    const auto& b = s.ned_to_body;
+    s.roll_rate_radps = s.roll_angle_rate_radps - s.heading_rate_radps * st;
+    s.pitch_rate_radps = s.pitch_angle_rate_radps * cr + s.heading_rate_radps * ct * sr;
+    s.yaw_rate_radps = -s.pitch_angle_rate_radps * sr + s.heading_rate_radps * ct * cr;
+    s.specific_force_x_mps2 = b[0] * f[0] + b[1] * f[1] + b[2] * f[2];
+    s.specific_force_y_mps2 = b[3] * f[0] + b[4] * f[1] + b[5] * f[2];
+    s.specific_force_z_mps2 = b[6] * f[0] + b[7] * f[1] + b[8] * f[2];
 }
 
 namespace {

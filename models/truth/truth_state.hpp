@@ -1,6 +1,7 @@
 #pragma once
 // The true state of the aircraft (and its surroundings) that every sensor model reads. SI units, angles in
 // radians; the quantity table converts to the CSV/config names (angles in degrees).
+#include <array>
 #include <optional>
 #include <span>
 #include <string_view>
@@ -25,8 +26,10 @@ struct TruthState {
     double heading_rad = 0.0;  // true heading psi
     double pitch_rad = 0.0;    // theta
     double roll_rad = 0.0;     // gamma, right wing down positive
-    double heading_rate_radps = 0.0;
-    double roll_rate_radps = 0.0;   // body p
+    double heading_rate_radps = 0.0;  // Euler angle rates (set by the source) ...
+    double pitch_angle_rate_radps = 0.0;
+    double roll_angle_rate_radps = 0.0;
+    double roll_rate_radps = 0.0;   // ... and the body rates derived from them: body p
     double pitch_rate_radps = 0.0;  // body q
     double yaw_rate_radps = 0.0;    // body r
     double specific_force_x_mps2 = 0.0;  // body axes: x forward, y right, z down
@@ -51,6 +54,11 @@ struct TruthState {
     double magnetic_variation_rad = 0.0;  // east positive: magnetic heading = true - variation
     double magnetic_heading_rad = 0.0;
 
+    // Derived once per state for the line-of-sight models: ECEF position and the ECEF -> NED rotation (row major).
+    std::array<double, 3> ecef_m{};
+    std::array<double, 9> ecef_to_ned{};
+    std::array<double, 9> ned_to_body{};  // attitude rotation (body x forward, y right, z down), row major
+
     // The second aircraft (inter-aircraft navigation).
     double other_lat_rad = 0.0;
     double other_lon_rad = 0.0;
@@ -67,7 +75,8 @@ struct AtmosphereConditions {
 };
 
 // Fills the derived quantities (pressure altitude, airspeeds, ground speed, track, drift, magnetic heading,
-// specific force, height above terrain) from position, velocity, attitude, accelerations, wind, terrain.
+// specific force, height above terrain, ECEF position and rotation) from position, velocity, attitude,
+// accelerations, wind, terrain.
 void complete_truth(TruthState& s, const AtmosphereConditions& atmosphere);
 
 // One named truth quantity as it appears in CSV files (`truth.<name>`) and fault conditions.

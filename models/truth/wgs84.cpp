@@ -5,21 +5,25 @@
 
 namespace hilgate::models::wgs84 {
 
-double meridian_radius_m(double lat_rad) {
-    const double s = std::sin(lat_rad);
+double meridian_radius_m(double lat_rad) { return meridian_radius_from_sin_m(std::sin(lat_rad)); }
+double prime_vertical_radius_m(double lat_rad) { return prime_vertical_radius_from_sin_m(std::sin(lat_rad)); }
+double normal_gravity_mps2(double lat_rad, double height_m) {
+    return normal_gravity_from_sin_mps2(std::sin(lat_rad), height_m);
+}
+
+double meridian_radius_from_sin_m(double s) {
     const double w2 = 1.0 - kEccentricity2 * s * s;
     return kSemiMajorAxis_m * (1.0 - kEccentricity2) / (w2 * std::sqrt(w2));
 }
 
-double prime_vertical_radius_m(double lat_rad) {
-    const double s = std::sin(lat_rad);
+double prime_vertical_radius_from_sin_m(double s) {
     return kSemiMajorAxis_m / std::sqrt(1.0 - kEccentricity2 * s * s);
 }
 
-double normal_gravity_mps2(double lat_rad, double height_m) {
+double normal_gravity_from_sin_mps2(double sin_lat, double height_m) {
     constexpr double g_e = 9.7803253359;
     constexpr double k = 0.00193185265241;
-    const double s2 = std::sin(lat_rad) * std::sin(lat_rad);
+    const double s2 = sin_lat * sin_lat;
     const double g0 = g_e * (1.0 + k * s2) / std::sqrt(1.0 - kEccentricity2 * s2);
     return g0 * (1.0 - 2.0 * height_m / kSemiMajorAxis_m);
 }
@@ -92,25 +96,37 @@ double great_circle_distance_m(double lat1, double lon1, double lat2, double lon
 }
 
 double wrap_pi(double a) {
-    a = std::remainder(a, 2.0 * kPi);
-    return a <= -kPi ? a + 2.0 * kPi : a;
+    if (a > kPi && a <= 3.0 * kPi) return a - 2.0 * kPi;  // common cases skip the slow remainder
+    if (a <= -kPi && a > -3.0 * kPi) return a + 2.0 * kPi;
+    if (a > kPi || a <= -kPi) {
+        a = std::remainder(a, 2.0 * kPi);
+        if (a <= -kPi) a += 2.0 * kPi;
+    }
+    return a;
 }
 
 double wrap_two_pi(double a) {
+    if (a >= 0.0 && a < 2.0 * kPi) return a;
     a = std::fmod(a, 2.0 * kPi);
     if (a < 0.0) a += 2.0 * kPi;
     return a >= 2.0 * kPi ? 0.0 : a;
 }
 
 double wrap_360(double deg) {
+    if (deg >= 0.0 && deg < 360.0) return deg;
     deg = std::fmod(deg, 360.0);
     if (deg < 0.0) deg += 360.0;
     return deg >= 360.0 ? 0.0 : deg;
 }
 
 double wrap_180(double deg) {
-    deg = std::remainder(deg, 360.0);
-    return deg <= -180.0 ? deg + 360.0 : deg;
+    if (deg > 180.0 && deg <= 540.0) return deg - 360.0;
+    if (deg <= -180.0 && deg > -540.0) return deg + 360.0;
+    if (deg > 180.0 || deg <= -180.0) {
+        deg = std::remainder(deg, 360.0);
+        if (deg <= -180.0) deg += 360.0;
+    }
+    return deg;
 }
 
 }  // namespace hilgate::models::wgs84

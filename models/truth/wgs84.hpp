@@ -29,6 +29,10 @@ double meridian_radius_m(double lat_rad);
 double prime_vertical_radius_m(double lat_rad);
 // Somigliana normal gravity at the ellipsoid with the free-air height correction.
 double normal_gravity_mps2(double lat_rad, double height_m);
+// The same from sin(latitude), for callers that have it (the truth state's rotation: -ecef_to_ned[8]).
+double meridian_radius_from_sin_m(double sin_lat);
+double prime_vertical_radius_from_sin_m(double sin_lat);
+double normal_gravity_from_sin_mps2(double sin_lat, double height_m);
 
 Vec3 ecef_from_geodetic(const Geodetic& g);
 // Bowring's iteration; converges to sub-millimetre in three passes for aircraft heights.
