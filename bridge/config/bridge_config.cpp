@@ -123,6 +123,7 @@ ParameterConfig parse_parameter(const toml::table& t) {
     p.line = source_line(t);
     p.name = require<std::string>(t, "name", "a [[parameter]] entry");
     p.model = get<std::string>(t, "model").value_or("");
+    p.model_line = t.get("model") ? source_line(*t.get("model")) : p.line;
     p.circular = get<bool>(t, "circular").value_or(false);
     if (const toml::node* s = t.get("source")) p.source = parse_binding(*s, "source");
     if (const toml::node* pub = t.get("publish")) {

@@ -63,6 +63,7 @@ struct ParameterConfig {
     FailedStatus failed_status = FailedStatus::ncd;
     std::string file;
     int line = 0;
+    int model_line = 0;  // where `model` is written, for errors about it
 };
 
 struct BenchConfig {

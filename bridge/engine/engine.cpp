@@ -25,6 +25,14 @@ std::pair<models::SensorModel*, std::size_t> ModelSet::find(std::string_view key
     return {nullptr, 0};
 }
 
+std::string ModelSet::known_outputs() const {
+    std::string out = "known: ";
+    for (const auto& s : sensors)
+        for (const auto& o : s.model->outputs()) out += s.name + "." + o.name + " ";
+    if (sensors.empty()) out += "none, add [[sensor]] entries";
+    return out;
+}
+
 Engine::Engine(const config::BridgeConfig& config, RunOptions options)
     : config_(&config), options_(options) {
     speed_ = options.speed > 0 ? options.speed : config.bench.speed;
@@ -59,7 +67,7 @@ Engine::Engine(const config::BridgeConfig& config, RunOptions options)
         const auto& p = config.parameters[i];
         if (!p.model.empty()) {
             auto [model, output] = models_.find(p.model);
-            if (!model) throw ConfigError(p.file, p.line, "no sensor output '" + p.model + "' (write <sensor>.<output>)");
+            if (!model) throw ConfigError(p.file, p.model_line, "no sensor output '" + p.model + "' (" + models_.known_outputs() + ")");
             links_[i] = {model, output};
         }
         std::pair<double, double> intervals{0, 0};

@@ -23,6 +23,7 @@ struct ModelSet {
 
     // "<sensor>.<output>" -> model and output index; empty when there is none.
     std::pair<models::SensorModel*, std::size_t> find(std::string_view key) const;
+    std::string known_outputs() const;  // for error messages
 };
 
 }  // namespace hilgate::engine

@@ -1,0 +1,112 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "bridge/engine/a429_port.hpp"
+#include "bridge/engine/reference_history.hpp"
+#include "bridge/engine/summary.hpp"
+
+using namespace hilgate;
+using namespace hilgate::engine;
+
+TEST_CASE("reference history interpolates at the capture time, across the 0/360 wrap for angles") {
+    ReferenceHistory h;
+    h.push(0.00, {10.0, 1.0, true});
+    h.push(0.01, {20.0, 3.0, true});
+    CHECK(h.at(0.005, false).expected == doctest::Approx(15.0));
+    CHECK(h.at(0.005, false).sigma == doctest::Approx(2.0));
+    CHECK(h.at(0.02, false).expected == 20.0);  // newer than the newest: the newest
+    CHECK(h.at(-1.0, false).expected == 10.0);  // older than the oldest: the oldest
+    ReferenceHistory a;
+    a.push(0.0, {359.0, 0.1, true});
+    a.push(1.0, {1.0, 0.1, true});
+    CHECK(a.at(0.5, true).expected == doctest::Approx(360.0));  // not 180
+    ReferenceHistory many;
+    for (int i = 0; i < 200; ++i) many.push(i * 0.01, {static_cast<double>(i), 0, true});
+    CHECK(many.at(1.905, false).expected == doctest::Approx(190.5));
+}
+
+TEST_CASE("channel: healthy values pass corrected; FAILED substitutes the reference and flags it") {
+    config::ParameterConfig p;
+    p.name = "x";
+    p.on_failed = config::OnFailed::substitute;
+    p.failed_status = config::FailedStatus::ncd;
+    p.correction.remove_bias = false;
+    Channel c(p, 0, 0, 0);
+    std::vector<HealthEvent> events;
+    Measurement m;
+    m.value = 100.5;
+    const ReferenceValue ref{100.0, 1.0, true};
+    Decision d = c.on_measurement(m, ref, events, 0);
+    CHECK(d.value == 100.5);
+    CHECK(d.status == PublishStatus::normal);
+    m.status_valid = false;
+    m.failure_declared = true;  // the sensor says it failed
+    m.t_s = 1;
+    d = c.on_measurement(m, ref, events, 0);
+    CHECK(d.substituted);
+    CHECK(d.value == 100.0);
+    CHECK(d.status == PublishStatus::ncd);
+    REQUIRE(events.size() == 1);
+    CHECK(events[0].transition.to == validate::Health::failed);
+}
+
+TEST_CASE("channel: circular residuals wrap at 360 degrees") {
+    config::ParameterConfig p;
+    p.circular = true;
+    Channel c(p, 0, 0, 0);
+    std::vector<HealthEvent> events;
+    Measurement m;
+    m.value = 359.9;
+    c.on_measurement(m, {0.1, 1.0, true}, events, 0);
+    CHECK(c.validator().residual() == doctest::Approx(-0.2));
+    CHECK(events.empty());
+}
+
+TEST_CASE("SSM codes for the republished status follow the label's table") {
+    a429::LabelDef bnr;
+    bnr.encoding = a429::Encoding::bnr;
+    bnr.ssm = a429::default_ssm_table(a429::Encoding::bnr);
+    CHECK(ssm_code(bnr, PublishStatus::normal, 1) == 3);
+    CHECK(ssm_code(bnr, PublishStatus::ncd, 1) == 1);
+    CHECK(ssm_code(bnr, PublishStatus::failure_warning, 1) == 0);
+    a429::LabelDef bcd = bnr;
+    bcd.encoding = a429::Encoding::bcd;
+    bcd.ssm = a429::default_ssm_table(a429::Encoding::bcd);
+    CHECK(ssm_code(bcd, PublishStatus::normal, -5) == 3);  // minus
+    CHECK(ssm_code(bcd, PublishStatus::normal, 5) == 0);   // plus
+}
+
+TEST_CASE("summary: detection times, misses and false alarms") {
+    using validate::Health;
+    const std::vector<FaultWindow> windows{{"drift baro", "baro.altitude_m", "drift", 100, 200},
+                                           {"bias dop", "dop.gs", "bias", 300, 350}};
+    const std::vector<std::string> models{"baro.altitude_m", "dop.gs", "adc.cas"};
+    const std::vector<std::string> names{"baro", "doppler", "cas"};
+    std::vector<HealthEvent> events{
+        {0, {112.5, Health::ok, Health::suspect, validate::kResidual}},
+        {0, {113.0, Health::suspect, Health::failed, validate::kResidual}},
+        {0, {204.0, Health::failed, Health::ok, 0}},
+        {2, {50.0, Health::ok, Health::suspect, validate::kResidual}},
+        {2, {50.2, Health::suspect, Health::ok, 0}},
+        {2, {250.0, Health::ok, Health::failed, validate::kStale}},
+    };
+    Summary s = summarise(windows, events, models, names, 400, 10);
+    REQUIRE(s.faults.size() == 2);
+    CHECK(*s.faults[0].detected_s == 113.0);
+    CHECK(*s.faults[0].recovered_s == 204.0);
+    CHECK_FALSE(s.faults[1].detected_s);  // the Doppler bias was never detected
+    REQUIRE(s.false_alarms.size() == 1);
+    CHECK(s.false_alarms[0].parameter == "cas");
+    CHECK(s.suspect_events == 1);
+    CHECK_FALSE(s.passed());
+    events.push_back({1, {300.4, Health::ok, Health::failed, validate::kResidual}});
+    events.erase(events.begin() + 5);
+    s = summarise(windows, events, models, names, 400, 10);
+    CHECK(s.passed());
+    CHECK(s.text().find("VERDICT: PASS") != std::string::npos);
+    // A fault on an output no parameter validates cannot pass as detected.
+    s = summarise({{"x", "nobody.out", "bias", 1, 2}}, {}, models, names, 400, 10);
+    CHECK_FALSE(s.passed());
+}
