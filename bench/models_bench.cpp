@@ -1,5 +1,6 @@
-// The seed's full sensor suite at 100 Hz (target >= 10,000x real time on one core) and a 12-satellite GNSS solve
-// (target < 20 us). Real-time factor = simulated seconds / wall seconds, reported as the `realtime_x` counter.
+// The seed's full sensor suite at 100 Hz (target >= 10,000x real time on one core) and a 12-satellite GNSS
+// solve (target < 20 us). Real-time factor = simulated seconds / wall seconds, reported as the `realtime_x`
+// counter.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -19,9 +20,19 @@ namespace {
 constexpr double kDt = 0.01;  // 100 Hz
 
 // All eleven sections of the seed (the astro section has two instruments) with their default parameters.
-constexpr const char* kSuite[] = {"ins",     "heading",       "air_data",      "doppler",          "short_range_nav",
-                                  "hyperbolic_nav", "radar",  "inter_aircraft", "astro_compass", "astro_orientator",
-                                  "gnss",    "baro_altimeter", "radio_altimeter"};
+constexpr const char* kSuite[] = {"ins",
+                                  "heading",
+                                  "air_data",
+                                  "doppler",
+                                  "short_range_nav",
+                                  "hyperbolic_nav",
+                                  "radar",
+                                  "inter_aircraft",
+                                  "astro_compass",
+                                  "astro_orientator",
+                                  "gnss",
+                                  "baro_altimeter",
+                                  "radio_altimeter"};
 
 struct Suite {
     FlightProfile truth = FlightProfile::demo();
@@ -51,14 +62,15 @@ struct Suite {
             return;
         }
         for (auto& m : sensors) m->step(s, kDt);
-        const auto est = blender.update(kDt, baro->realisation(0),
-                                        radio->available(0) ? std::optional(radio->realisation(0)) : std::nullopt,
-                                        s.terrain_height_m);
+        const auto est = blender.update(
+            kDt, baro->realisation(0),
+            radio->available(0) ? std::optional(radio->realisation(0)) : std::nullopt, s.terrain_height_m);
         filter.propagate(kDt, s.a_north_mps2, s.a_east_mps2, s.lat_rad, s.height_m);
         if (step % 100 == 0) {  // GNSS fixes at 1 Hz
             NavSolution i{ins->realisation(0), ins->realisation(1), ins->realisation(2), ins->realisation(3),
                           ins->realisation(4)};
-            NavSolution g{gnss->realisation(0), gnss->realisation(1), gnss->realisation(3), gnss->realisation(4), 0.0};
+            NavSolution g{gnss->realisation(0), gnss->realisation(1), gnss->realisation(3),
+                          gnss->realisation(4), 0.0};
             sink += filter.update(i, g);
         }
         sink += est.altitude_m;
@@ -112,7 +124,8 @@ std::vector<gnss::Observation> twelve_satellites() {
     std::vector<gnss::Observation> obs;
     for (int i = 0; i < 12; ++i) {
         const double az = i * 30.0 * wgs84::kDeg, el = (15.0 + 6.0 * i) * wgs84::kDeg;
-        const auto d = wgs84::ecef_delta_from_ned(here, {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el)});
+        const auto d = wgs84::ecef_delta_from_ned(
+            here, {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el)});
         gnss::Observation o;
         for (int k = 0; k < 3; ++k) o.position_m[k] = rx[k] + 2.02e7 * d[k];
         o.velocity_mps = {1000.0 * std::cos(i), 2000.0 * std::sin(i), 500.0};

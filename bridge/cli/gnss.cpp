@@ -39,22 +39,26 @@ gnss::SolveOptions parse_corrections(const json& doc) {
     if (it == doc.end()) return options;
     if (!it->is_array()) throw UsageError("'corrections' is an array of names");
     for (const auto& c : *it) {
-        if (c == "earth_rotation") options.earth_rotation = true;
-        else throw UsageError("correction " + c.dump() + " is not supported (only \"earth_rotation\")");
+        if (c == "earth_rotation")
+            options.earth_rotation = true;
+        else
+            throw UsageError("correction " + c.dump() + " is not supported (only \"earth_rotation\")");
     }
     return options;
 }
 
 std::vector<gnss::Observation> parse_satellites(const json& doc) {
     for (const auto& [key, value] : doc.items())
-        if (key != "satellites" && key != "corrections") throw UsageError("unknown key '" + key + "' in the input");
+        if (key != "satellites" && key != "corrections")
+            throw UsageError("unknown key '" + key + "' in the input");
     const auto sats = doc.find("satellites");
     if (sats == doc.end() || !sats->is_array()) throw UsageError("the input needs a \"satellites\" array");
     std::vector<gnss::Observation> obs;
     std::size_t with_rate = 0;
     for (std::size_t i = 0; i < sats->size(); ++i) {
         const json& s = (*sats)[i];
-        const std::string where = "satellite " + std::to_string(i) + (s.contains("id") ? " (" + s["id"].dump() + ")" : "");
+        const std::string where =
+            "satellite " + std::to_string(i) + (s.contains("id") ? " (" + s["id"].dump() + ")" : "");
         if (!s.is_object()) throw UsageError(where + " is not an object");
         for (const auto& [key, value] : s.items())
             if (key != "id" && key != "position_m" && key != "velocity_mps" && key != "pseudorange_m" &&
@@ -95,7 +99,8 @@ json to_json(const gnss::Solution& s) {
     out["hdop"] = s.hdop;
     out["vdop"] = s.vdop;
     out["tdop"] = s.tdop;
-    out["residuals_m"] = std::vector<double>(s.residuals_m.begin(), s.residuals_m.begin() + static_cast<long>(s.count));
+    out["residuals_m"] =
+        std::vector<double>(s.residuals_m.begin(), s.residuals_m.begin() + static_cast<long>(s.count));
     out["iterations"] = s.iterations;
     return out;
 }
@@ -120,7 +125,9 @@ int solve_file(const std::string& path) {
     const auto obs = parse_satellites(doc);
     gnss::SolveError error{};
     const auto sol = gnss::solve(obs, &error, {0.0, 0.0, 0.0}, options);
-    if (!sol) throw UsageError(std::string(gnss::to_string(error)) + " (" + std::to_string(obs.size()) + " satellites)");
+    if (!sol)
+        throw UsageError(std::string(gnss::to_string(error)) + " (" + std::to_string(obs.size()) +
+                         " satellites)");
     std::cout << to_json(*sol).dump() << '\n';
     return 0;
 }

@@ -1,5 +1,6 @@
 // `hilgate simulate CONFIG --duration S [--rate HZ] [--seed N] --out FILE.csv`: the truth source and every
 // configured sensor model (with its faults) stepped offline, one CSV row per step.
+#include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <chrono>
@@ -9,7 +10,6 @@
 #include <iostream>
 #include <memory>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "bridge/cli/command.hpp"
@@ -80,8 +80,10 @@ std::vector<SimSensor> build_sensors(const config::ModelConfig& cfg, std::uint64
         }
         for (auto& s : sensors)
             if (s.config->name == f.sensor) {
-                const std::uint64_t seed = models::mix_seed(config::sensor_seed(*s.config, run_seed), 0xFA17 + index);
-                s.faults[s.model->output_index(f.output)].push_back({config::build_fault(f), models::Rng(seed)});
+                const std::uint64_t seed =
+                    models::mix_seed(config::sensor_seed(*s.config, run_seed), 0xFA17 + index);
+                s.faults[s.model->output_index(f.output)].push_back(
+                    {config::build_fault(f), models::Rng(seed)});
             }
     }
     return sensors;
@@ -99,13 +101,16 @@ std::string header(const std::vector<SimSensor>& sensors, bool reference) {
     for (const auto& s : sensors)
         for (const auto& o : s.model->outputs()) {
             h += "," + s.config->name + "." + o.name;
-            if (reference) h += "," + s.config->name + "." + o.name + ".expected," + s.config->name + "." + o.name + ".sigma";
+            if (reference)
+                h += "," + s.config->name + "." + o.name + ".expected," + s.config->name + "." + o.name +
+                     ".sigma";
         }
     return h + "\n";
 }
 
 // Values for condition triggers: truth.<quantity> and <sensor>.<output> (the realisation before faults).
-std::optional<double> lookup(std::string_view name, const models::TruthState& truth, const std::vector<SimSensor>& sensors) {
+std::optional<double> lookup(std::string_view name, const models::TruthState& truth,
+                             const std::vector<SimSensor>& sensors) {
     if (name.starts_with("truth.")) return models::truth_value(truth, name.substr(6));
     const auto dot = name.find('.');
     if (dot == std::string_view::npos) return std::nullopt;
@@ -154,8 +159,9 @@ void append_outputs(std::string& line, std::vector<SimSensor>& sensors, const mo
 void progress(double done, double total, bool final) {
     const int width = 40;
     const int filled = static_cast<int>(width * done / total);
-    std::fprintf(stderr, "\r[%.*s%*s] %3.0f%% %.0f/%.0f s", filled, "########################################",
-                 width - filled, "", 100.0 * done / total, done, total);
+    std::fprintf(stderr, "\r[%.*s%*s] %3.0f%% %.0f/%.0f s", filled,
+                 "########################################", width - filled, "", 100.0 * done / total, done,
+                 total);
     if (final) std::fputc('\n', stderr);
 }
 
@@ -209,7 +215,8 @@ int run_simulate(int argc, char** argv) {
     app.add_option("--seed", o.seed, "run seed mixed into every sensor's seed (default 0)");
     app.add_option("--out", o.out, "CSV file to write")->required();
     app.add_flag("--reference", o.reference, "also write <sensor>.<output>.expected and .sigma columns");
-    app.add_option("--event", o.events, "external event NAME@SECONDS for event-triggered faults (repeatable)");
+    app.add_option("--event", o.events,
+                   "external event NAME@SECONDS for event-triggered faults (repeatable)");
     app.add_flag("--quiet", o.quiet, "no progress bar");
     if (!parse(app, argc, argv, simulate_manual())) return 0;
     return run_simulation(o);
@@ -247,7 +254,8 @@ SENSOR TYPES (parameters: `hilgate help simulate` lists them below)
         for (const auto& p : t.params) {
             char def[32];
             const auto r = std::to_chars(def, def + sizeof def, p.default_value);
-            m += "      " + std::string(p.name) + " = " + std::string(def, r.ptr) + "  " + std::string(p.doc) + "\n";
+            m += "      " + std::string(p.name) + " = " + std::string(def, r.ptr) + "  " +
+                 std::string(p.doc) + "\n";
         }
     }
     m += R"(

@@ -43,7 +43,9 @@ constexpr ProfileKey kProfileKeys[] = {
 };
 // clang-format on
 
-double number(const toml::table& t, std::string_view key, double fallback) { return get<double>(t, key).value_or(fallback); }
+double number(const toml::table& t, std::string_view key, double fallback) {
+    return get<double>(t, key).value_or(fallback);
+}
 
 models::Segment parse_segment(const toml::table& t) {
     check_keys(t,
@@ -54,16 +56,18 @@ models::Segment parse_segment(const toml::table& t) {
     const std::string kind = require<std::string>(t, "kind", "a [[truth.segment]]");
     if (!models::parse_segment_kind(kind, s.kind))
         fail_at(*t.get("kind"), "unknown segment kind '" + kind +
-                                   "' (taxi, takeoff_roll, climb, level_turn, cruise, descent, approach)");
+                                    "' (taxi, takeoff_roll, climb, level_turn, cruise, descent, approach)");
     s.speed_mps = number(t, "speed_mps", s.speed_mps);
     s.transition_s = number(t, "transition_s", s.transition_s);
     if (t.contains("heading_change_deg") || t.contains("bank_deg")) {
-        if (s.kind != models::SegmentKind::level_turn || t.contains("duration_s") || t.contains("turn_rate_degps"))
-            fail_at(t, "heading_change_deg/bank_deg define a level_turn instead of duration_s/turn_rate_degps");
+        if (s.kind != models::SegmentKind::level_turn || t.contains("duration_s") ||
+            t.contains("turn_rate_degps"))
+            fail_at(t,
+                    "heading_change_deg/bank_deg define a level_turn instead of duration_s/turn_rate_degps");
         const double bank = require<double>(t, "bank_deg", "a level_turn by heading change");
         if (!(bank > 0.0 && bank < 80.0)) fail_at(*t.get("bank_deg"), "bank_deg must be in (0, 80)");
-        s = models::level_turn(require<double>(t, "heading_change_deg", "a level_turn by heading change"), bank,
-                               s.speed_mps, s.transition_s);
+        s = models::level_turn(require<double>(t, "heading_change_deg", "a level_turn by heading change"),
+                               bank, s.speed_mps, s.transition_s);
     } else {
         s.duration_s = require<double>(t, "duration_s", "a [[truth.segment]]");
         s.turn_rate_degps = number(t, "turn_rate_degps", 0.0);
@@ -108,7 +112,8 @@ TruthConfig parse_truth(const toml::table* t, const std::string& file) {
 bool snake_case(std::string_view s) {
     if (s.empty() || !std::islower(static_cast<unsigned char>(s[0]))) return false;
     return std::all_of(s.begin(), s.end(), [](char c) {
-        return std::islower(static_cast<unsigned char>(c)) || std::isdigit(static_cast<unsigned char>(c)) || c == '_';
+        return std::islower(static_cast<unsigned char>(c)) || std::isdigit(static_cast<unsigned char>(c)) ||
+               c == '_';
     });
 }
 
@@ -122,7 +127,8 @@ SensorConfig parse_sensor(const toml::table& t) {
     const models::SensorTypeInfo* info = models::find_sensor_type(s.type);
     if (!info) {
         std::string known;
-        for (const auto& ty : models::sensor_types()) known += (known.empty() ? "" : ", ") + std::string(ty.type);
+        for (const auto& ty : models::sensor_types())
+            known += (known.empty() ? "" : ", ") + std::string(ty.type);
         fail_at(*t.get("type"), "unknown sensor type '" + s.type + "' (one of: " + known + ")");
     }
     if (auto seed = get<std::int64_t>(t, "seed")) {
@@ -135,16 +141,21 @@ SensorConfig parse_sensor(const toml::table& t) {
     for (const auto& [key, node] : t) {
         const std::string_view k = key.str();
         if (k == "name" || k == "type" || k == "seed" || k == "rate_hz") continue;
-        const bool known = std::any_of(info->params.begin(), info->params.end(), [&](const auto& p) { return p.name == k; });
+        const bool known =
+            std::any_of(info->params.begin(), info->params.end(), [&](const auto& p) { return p.name == k; });
         if (!known) {
             std::string list = "name, type, seed, rate_hz";
             for (const auto& p : info->params) list += ", " + std::string(p.name);
-            fail_at(node, "unknown key '" + std::string(k) + "' for sensor type '" + s.type + "' (known: " + list + ")");
+            fail_at(node, "unknown key '" + std::string(k) + "' for sensor type '" + s.type +
+                              "' (known: " + list + ")");
         }
         std::optional<double> v;
-        if (auto i = node.value_exact<std::int64_t>()) v = static_cast<double>(*i);
-        else if (auto d = node.value_exact<double>()) v = *d;
-        else if (auto b = node.value_exact<bool>()) v = *b ? 1.0 : 0.0;
+        if (auto i = node.value_exact<std::int64_t>())
+            v = static_cast<double>(*i);
+        else if (auto d = node.value_exact<double>())
+            v = *d;
+        else if (auto b = node.value_exact<bool>())
+            v = *b ? 1.0 : 0.0;
         if (!v) fail_at(node, "'" + std::string(k) + "' is a number");
         s.params.emplace(std::string(k), *v);
     }
@@ -197,26 +208,39 @@ void parse_schedule(const toml::table& t, models::Schedule& s, models::Trigger& 
     if (t.contains("when") && t.contains("event")) fail_at(t, "a fault has one trigger: 'when' or 'event'");
     if (auto when = get<std::string>(t, "when")) {
         if (!parse_condition(*when, trigger))
-            fail_at(*t.get("when"), "a condition reads \"name < number\" (<, <=, >, >=, ==, !=): '" + *when + "'");
+            fail_at(*t.get("when"),
+                    "a condition reads \"name < number\" (<, <=, >, >=, ==, !=): '" + *when + "'");
     } else if (auto event = get<std::string>(t, "event")) {
         trigger.kind = models::Trigger::Kind::event;
         trigger.event = *event;
     }
 }
 
-constexpr std::string_view kScheduleKeys[] = {"target", "type", "start_s", "end_s", "ramp_s", "repeat_s", "when", "event"};
+constexpr std::string_view kScheduleKeys[] = {"target", "type",     "start_s", "end_s",
+                                              "ramp_s", "repeat_s", "when",    "event"};
 
 // The keys each value-fault type takes beyond the schedule.
 std::vector<std::string_view> fault_keys(FaultType type) {
     switch (type) {
-        case FaultType::bias: case FaultType::scale: case FaultType::noise: case FaultType::quantise: return {"value"};
-        case FaultType::drift: return {"rate_per_s"};
-        case FaultType::stuck: return {"value"};
-        case FaultType::dropout: return {};
-        case FaultType::delay: return {"delay_s"};
-        case FaultType::spike: return {"value", "probability", "times_s"};
-        case FaultType::intermittent: return {"on_s", "off_s"};
-        case FaultType::oscillation: return {"value", "frequency_hz", "phase_deg"};
+        case FaultType::bias:
+        case FaultType::scale:
+        case FaultType::noise:
+        case FaultType::quantise:
+            return {"value"};
+        case FaultType::drift:
+            return {"rate_per_s"};
+        case FaultType::stuck:
+            return {"value"};
+        case FaultType::dropout:
+            return {};
+        case FaultType::delay:
+            return {"delay_s"};
+        case FaultType::spike:
+            return {"value", "probability", "times_s"};
+        case FaultType::intermittent:
+            return {"on_s", "off_s"};
+        case FaultType::oscillation:
+            return {"value", "frequency_hz", "phase_deg"};
     }
     return {};
 }
@@ -252,7 +276,8 @@ models::FaultSpec parse_value_fault(const toml::table& t, FaultType type, const 
     if (type == FaultType::noise && f.value < 0.0) fail_at(*t.get("value"), "a noise sigma is >= 0");
     if (type == FaultType::spike) {
         f.probability = number(t, "probability", 0.0);
-        if (f.probability < 0.0 || f.probability > 1.0) fail_at(*t.get("probability"), "probability is in [0, 1]");
+        if (f.probability < 0.0 || f.probability > 1.0)
+            fail_at(*t.get("probability"), "probability is in [0, 1]");
         if (const toml::node* times = t.get("times_s")) {
             const toml::array* list = times->as_array();
             if (!list) fail_at(*times, "times_s = [t1, t2, ...]");
@@ -335,18 +360,21 @@ void parse_fault(const toml::table& t, ModelConfig& out) {
                 if (model->output_index(f.output) == model->outputs().size()) {
                     std::string list;
                     for (const auto& o : model->outputs()) list += (list.empty() ? "" : ", ") + o.name;
-                    fail_at(*t.get("target"), "sensor '" + s->name + "' has no output '" + f.output + "' (" + list + ")");
+                    fail_at(*t.get("target"),
+                            "sensor '" + s->name + "' has no output '" + f.output + "' (" + list + ")");
                 }
             }
         }
         out.faults.push_back(std::move(f));
         return;
     }
-    static constexpr std::string_view bus_types[] = {"ssm", "parity", "rate", "frame_drop", "frame_delay", "modbus_exception"};
+    static constexpr std::string_view bus_types[] = {"ssm",        "parity",      "rate",
+                                                     "frame_drop", "frame_delay", "modbus_exception"};
     if (std::find(std::begin(bus_types), std::end(bus_types), type) == std::end(bus_types))
-        fail_at(*t.get("type"), "unknown fault type '" + type +
-                                   "' (bias, drift, scale, noise, stuck, dropout, delay, spike, quantise, intermittent, "
-                                   "oscillation; bus: ssm, parity, rate, frame_drop, frame_delay, modbus_exception)");
+        fail_at(*t.get("type"),
+                "unknown fault type '" + type +
+                    "' (bias, drift, scale, noise, stuck, dropout, delay, spike, quantise, intermittent, "
+                    "oscillation; bus: ssm, parity, rate, frame_drop, frame_delay, modbus_exception)");
     BusFaultConfig b;
     b.file = source_file(t);
     b.line = source_line(t);
@@ -363,7 +391,8 @@ const toml::array* array_of_tables(const toml::table& root, std::string_view key
     const toml::node* node = root.get(key);
     if (!node) return nullptr;
     const toml::array* a = node->as_array();
-    if (!a || !a->is_array_of_tables()) fail_at(*node, "'" + std::string(key) + "' entries are [[" + std::string(key) + "]] tables");
+    if (!a || !a->is_array_of_tables())
+        fail_at(*node, "'" + std::string(key) + "' entries are [[" + std::string(key) + "]] tables");
     return a;
 }
 
@@ -394,15 +423,17 @@ ModelConfig parse_model_config(const toml::table& root, const std::string& file)
 }
 
 std::uint64_t sensor_seed(const SensorConfig& sensor, std::uint64_t run_seed) {
-    const std::uint64_t own = sensor.seed_given ? sensor.seed : models::name_seed(sensor.name.data(), sensor.name.size());
+    const std::uint64_t own =
+        sensor.seed_given ? sensor.seed : models::name_seed(sensor.name.data(), sensor.name.size());
     return models::mix_seed(own, run_seed);
 }
 
 std::unique_ptr<models::TruthSource> build_truth(const TruthConfig& truth) {
     if (truth.source == TruthConfig::Source::csv) {
         try {
-            return std::make_unique<models::CsvTruth>(models::CsvTruth::from_file(
-                truth.file, {truth.profile.qnh_pa, truth.profile.isa_deviation_k}, truth.profile.start_utc_s));
+            return std::make_unique<models::CsvTruth>(
+                models::CsvTruth::from_file(truth.file, {truth.profile.qnh_pa, truth.profile.isa_deviation_k},
+                                            truth.profile.start_utc_s));
         } catch (const std::runtime_error& e) {
             throw ConfigError(truth.config_file, truth.line, std::string("[truth] ") + e.what());
         }
@@ -419,6 +450,8 @@ std::unique_ptr<models::SensorModel> build_sensor(const SensorConfig& sensor, st
     }
 }
 
-models::Fault build_fault(const FaultConfig& fault) { return models::Fault(fault.spec); }
+models::Fault build_fault(const FaultConfig& fault) {
+    return models::Fault(fault.spec);
+}
 
 }  // namespace hilgate::config

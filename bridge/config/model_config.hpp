@@ -5,8 +5,8 @@
 //   [truth]    source = "profile" (default; the demo flight unless [[truth.segment]]s are given) | "csv"
 //              file = "flight.csv" (csv, relative to the config file), and the ProfileSettings keys
 //              (start_lat_deg, wind_speed_mps, qnh_pa, ...). [[truth.segment]]: kind, duration_s, speed_mps,
-//              vertical_speed_mps, turn_rate_degps, transition_s; a level_turn may give heading_change_deg and
-//              bank_deg instead of duration_s and turn_rate_degps.
+//              vertical_speed_mps, turn_rate_degps, transition_s; a level_turn may give heading_change_deg
+//              and bank_deg instead of duration_s and turn_rate_degps.
 //   [[sensor]] name (snake_case, unique), type (see `hilgate help simulate`), seed, rate_hz, and the type's
 //              parameters as keys.
 //   [[fault]]  target = "<sensor>.<output>" (or any republished parameter / bus target), type, the type's
@@ -15,10 +15,10 @@
 //              (condition) or event = "gear_up"; none = a time trigger. Bus-level types: ssm (ssm = 0..3),
 //              parity (probability), rate (factor), frame_drop (probability), frame_delay (delay_s),
 //              modbus_exception (code).
+#include <toml++/toml.h>
 #include <cstdint>
 #include <memory>
 #include <string>
-#include <toml++/toml.h>
 #include <vector>
 
 #include "bridge/config/config_error.hpp"
@@ -44,7 +44,7 @@ struct SensorConfig {
     std::string type;
     std::uint64_t seed = 0;
     bool seed_given = false;
-    double rate_hz = 0.0;  // 0: every step of the run
+    double rate_hz = 0.0;   // 0: every step of the run
     models::Params params;  // as given (defaults are filled by the model)
     std::string file;
     int line = 0;

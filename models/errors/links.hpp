@@ -7,7 +7,7 @@ namespace hilgate::models {
 
 // T*y' + y = u. T <= 0 is a pass-through.
 class FirstOrderLag {
-public:
+  public:
     FirstOrderLag() = default;
     explicit FirstOrderLag(double time_constant_s) : t_(time_constant_s) {}
     void set_time_constant(double time_constant_s) {
@@ -35,7 +35,7 @@ public:
         return y_;
     }
 
-private:
+  private:
     void update(double dt_s) {
         if (dt_s == cached_dt_) return;
         cached_dt_ = dt_s;
@@ -50,7 +50,7 @@ private:
 
 // y'' + 2*zeta*omega*y' + omega^2*y = omega^2*u, state (y, y').
 class SecondOrderLink {
-public:
+  public:
     SecondOrderLink() = default;
     SecondOrderLink(double omega_radps, double zeta) : omega_(omega_radps), zeta_(zeta) {}
     // Changes omega/zeta (air data channels whose dynamics vary with altitude and speed).
@@ -69,7 +69,7 @@ public:
     // Discrete transition (row major 2x2) and input vector for dt_s; used for stationary variances.
     void discrete(double dt_s, double phi[4], double gamma[2]);
 
-private:
+  private:
     void update(double dt_s);
     double omega_ = 1.0;
     double zeta_ = 1.0;
@@ -83,7 +83,9 @@ private:
 
 // Stationary variance gain of a first-order lag driven by unit-variance white noise held over each step:
 // var(y) = (1 - a) / (1 + a).
-inline double lag_noise_gain(double pole) { return (1.0 - pole) / (1.0 + pole); }
+inline double lag_noise_gain(double pole) {
+    return (1.0 - pole) / (1.0 + pole);
+}
 // Same for the second-order link (solves the discrete Lyapunov equation for the output variance).
 double second_order_noise_gain(SecondOrderLink& link, double dt_s);
 

@@ -9,14 +9,14 @@ namespace hilgate::models {
 
 // A random constant: drawn once per run (interval_s <= 0) or redrawn every estimation interval.
 class RandomConstant {
-public:
+  public:
     RandomConstant() = default;
     RandomConstant(double sigma, double interval_s) : sigma_(sigma), interval_s_(interval_s) {}
     double sigma() const { return sigma_; }
     double value() const { return value_; }
     double step(double dt_s, Rng& rng);
 
-private:
+  private:
     double sigma_ = 0.0;
     double interval_s_ = 0.0;
     double age_s_ = 0.0;
@@ -26,19 +26,19 @@ private:
 
 // White noise of a given standard deviation per sample.
 class WhiteNoise {
-public:
+  public:
     WhiteNoise() = default;
     explicit WhiteNoise(double sigma) : sigma_(sigma) {}
     double sigma() const { return sigma_; }
     double step(Rng& rng) { return sigma_ > 0.0 ? rng.normal(sigma_) : 0.0; }
 
-private:
+  private:
     double sigma_ = 0.0;
 };
 
 // First-order Gauss-Markov: x' = -x/tau + w, stationary standard deviation sigma; starts stationary.
 class GaussMarkov {
-public:
+  public:
     GaussMarkov() = default;
     GaussMarkov(double sigma, double tau_s) : sigma_(sigma), tau_s_(tau_s) {}
     double sigma() const { return sigma_; }
@@ -46,7 +46,7 @@ public:
     double value() const { return value_; }
     double step(double dt_s, Rng& rng);
 
-private:
+  private:
     double sigma_ = 0.0;
     double tau_s_ = 1.0;
     double value_ = 0.0;
@@ -58,7 +58,7 @@ private:
 
 // Random walk: x' = w, with sigma_per_sqrt_s the standard deviation growth per square-root second.
 class RandomWalk {
-public:
+  public:
     RandomWalk() = default;
     explicit RandomWalk(double sigma_per_sqrt_s) : q_(sigma_per_sqrt_s) {}
     double value() const { return value_; }
@@ -68,7 +68,7 @@ public:
         return value_;
     }
 
-private:
+  private:
     double q_ = 0.0;
     double value_ = 0.0;
 };

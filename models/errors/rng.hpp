@@ -28,7 +28,7 @@ constexpr std::uint64_t name_seed(const char* text, std::size_t size) {
 }
 
 class Rng {
-public:
+  public:
     explicit Rng(std::uint64_t seed = 0) { reseed(seed); }
     void reseed(std::uint64_t seed);
 
@@ -49,7 +49,7 @@ public:
     double normal();
     double normal(double sigma) { return sigma * normal(); }
 
-private:
+  private:
     static constexpr std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
     double normal_tail(bool negative);
     std::uint64_t s_[4]{};

@@ -38,12 +38,24 @@ void Activation::evaluate(double t_s, const ValueLookup& lookup) {
     if (!v) return;
     bool hit = false;
     switch (trigger_.compare) {
-        case Compare::less: hit = *v < trigger_.threshold; break;
-        case Compare::less_equal: hit = *v <= trigger_.threshold; break;
-        case Compare::greater: hit = *v > trigger_.threshold; break;
-        case Compare::greater_equal: hit = *v >= trigger_.threshold; break;
-        case Compare::equal: hit = *v == trigger_.threshold; break;
-        case Compare::not_equal: hit = *v != trigger_.threshold; break;
+        case Compare::less:
+            hit = *v < trigger_.threshold;
+            break;
+        case Compare::less_equal:
+            hit = *v <= trigger_.threshold;
+            break;
+        case Compare::greater:
+            hit = *v > trigger_.threshold;
+            break;
+        case Compare::greater_equal:
+            hit = *v >= trigger_.threshold;
+            break;
+        case Compare::equal:
+            hit = *v == trigger_.threshold;
+            break;
+        case Compare::not_equal:
+            hit = *v != trigger_.threshold;
+            break;
     }
     if (hit) {
         triggered_ = true;
@@ -66,7 +78,9 @@ double Activation::window_age_s(double t_s) const {
     return local < length ? local : -1.0;
 }
 
-bool Activation::active(double t_s) const { return window_age_s(t_s) >= 0.0; }
+bool Activation::active(double t_s) const {
+    return window_age_s(t_s) >= 0.0;
+}
 
 double Activation::intensity(double t_s) const {
     const double age = window_age_s(t_s);

@@ -1,6 +1,6 @@
 #pragma once
-// When a fault is active: a schedule (start, end, ramp-in, repeat) relative to a trigger (a time, a condition on
-// a named value, or an external event). Shared by value faults and bus-level faults.
+// When a fault is active: a schedule (start, end, ramp-in, repeat) relative to a trigger (a time, a condition
+// on a named value, or an external event). Shared by value faults and bus-level faults.
 #include <functional>
 #include <limits>
 #include <optional>
@@ -33,7 +33,7 @@ struct Trigger {
 using ValueLookup = std::function<std::optional<double>(std::string_view)>;
 
 class Activation {
-public:
+  public:
     Activation() = default;
     Activation(Schedule schedule, Trigger trigger);
     // Condition triggers: evaluates the condition; the first time it holds, the schedule starts from t_s.
@@ -50,7 +50,7 @@ public:
     const Schedule& schedule() const { return schedule_; }
     const Trigger& trigger() const { return trigger_; }
 
-private:
+  private:
     Schedule schedule_;
     Trigger trigger_;
     bool triggered_ = true;

@@ -29,7 +29,8 @@ struct ModbusException {
     std::uint8_t code = 4;  // exception code in the reply (4 = server device failure)
 };
 
-using BusFaultKind = std::variant<SsmForcing, ParityCorruption, RateChange, FrameDrop, FrameDelay, ModbusException>;
+using BusFaultKind =
+    std::variant<SsmForcing, ParityCorruption, RateChange, FrameDrop, FrameDelay, ModbusException>;
 std::string_view bus_fault_name(const BusFaultKind& kind);
 
 struct BusFault {

@@ -7,10 +7,17 @@
 namespace hilgate::models {
 namespace {
 constexpr std::array<std::pair<std::string_view, FaultType>, 11> kTypes{{
-    {"bias", FaultType::bias}, {"drift", FaultType::drift}, {"scale", FaultType::scale},
-    {"noise", FaultType::noise}, {"stuck", FaultType::stuck}, {"dropout", FaultType::dropout},
-    {"delay", FaultType::delay}, {"spike", FaultType::spike}, {"quantise", FaultType::quantise},
-    {"intermittent", FaultType::intermittent}, {"oscillation", FaultType::oscillation},
+    {"bias", FaultType::bias},
+    {"drift", FaultType::drift},
+    {"scale", FaultType::scale},
+    {"noise", FaultType::noise},
+    {"stuck", FaultType::stuck},
+    {"dropout", FaultType::dropout},
+    {"delay", FaultType::delay},
+    {"spike", FaultType::spike},
+    {"quantise", FaultType::quantise},
+    {"intermittent", FaultType::intermittent},
+    {"oscillation", FaultType::oscillation},
 }};
 }  // namespace
 
@@ -30,8 +37,8 @@ bool parse_fault_type(std::string_view text, FaultType& out) {
 }
 
 std::string_view bus_fault_name(const BusFaultKind& kind) {
-    static constexpr std::string_view names[] = {"ssm", "parity", "rate", "frame_drop", "frame_delay",
-                                                 "modbus_exception"};
+    static constexpr std::string_view names[] = {"ssm",        "parity",      "rate",
+                                                 "frame_drop", "frame_delay", "modbus_exception"};
     return names[kind.index()];
 }
 
@@ -72,7 +79,8 @@ std::optional<double> Fault::apply(double t_s, double value, Rng& rng) {
     const bool started = on && !was_active_;
     was_active_ = on;
     if (spec_.type == FaultType::spike && !spec_.times_s.empty() && activation_.triggered()) {
-        // Time-listed spikes: one sample at or after each listed time (relative to the trigger), window or not.
+        // Time-listed spikes: one sample at or after each listed time (relative to the trigger), window or
+        // not.
         const double since = t_s - activation_.trigger_time_s();
         if (next_spike_ < spec_.times_s.size() && since >= spec_.times_s[next_spike_]) {
             while (next_spike_ < spec_.times_s.size() && since >= spec_.times_s[next_spike_]) ++next_spike_;
@@ -83,16 +91,24 @@ std::optional<double> Fault::apply(double t_s, double value, Rng& rng) {
     if (!on) return value;
     const double k = activation_.intensity(t_s);
     switch (spec_.type) {
-        case FaultType::bias: return value + k * spec_.value;
-        case FaultType::drift: return value + k * spec_.rate_per_s * age;
-        case FaultType::scale: return value * (1.0 + k * (spec_.value - 1.0));
-        case FaultType::noise: return value + k * rng.normal(spec_.value);
+        case FaultType::bias:
+            return value + k * spec_.value;
+        case FaultType::drift:
+            return value + k * spec_.rate_per_s * age;
+        case FaultType::scale:
+            return value * (1.0 + k * (spec_.value - 1.0));
+        case FaultType::noise:
+            return value + k * rng.normal(spec_.value);
         case FaultType::stuck:
             if (started) stuck_value_ = spec_.has_value ? spec_.value : value;
             return stuck_value_;
-        case FaultType::dropout: ++dropped_; return std::nullopt;
-        case FaultType::spike: return rng.uniform() < spec_.probability ? value + spec_.value : value;
-        case FaultType::quantise: return spec_.value > 0.0 ? std::round(value / spec_.value) * spec_.value : value;
+        case FaultType::dropout:
+            ++dropped_;
+            return std::nullopt;
+        case FaultType::spike:
+            return rng.uniform() < spec_.probability ? value + spec_.value : value;
+        case FaultType::quantise:
+            return spec_.value > 0.0 ? std::round(value / spec_.value) * spec_.value : value;
         case FaultType::intermittent: {
             const double cycle = spec_.on_s + spec_.off_s;
             if (cycle > 0.0 && std::fmod(age, cycle) >= spec_.on_s) {
@@ -105,7 +121,8 @@ std::optional<double> Fault::apply(double t_s, double value, Rng& rng) {
             return value + k * spec_.value *
                                std::sin(2.0 * 3.14159265358979323846 * spec_.frequency_hz * age +
                                         spec_.phase_deg * 3.14159265358979323846 / 180.0);
-        case FaultType::delay: break;
+        case FaultType::delay:
+            break;
     }
     return value;
 }

@@ -12,7 +12,19 @@
 
 namespace hilgate::models {
 
-enum class FaultType { bias, drift, scale, noise, stuck, dropout, delay, spike, quantise, intermittent, oscillation };
+enum class FaultType {
+    bias,
+    drift,
+    scale,
+    noise,
+    stuck,
+    dropout,
+    delay,
+    spike,
+    quantise,
+    intermittent,
+    oscillation
+};
 std::string_view to_string(FaultType t);
 bool parse_fault_type(std::string_view text, FaultType& out);
 
@@ -22,19 +34,19 @@ struct FaultSpec {
     // stuck: the frozen value if set (else the value when the fault starts).
     double value = 0.0;
     bool has_value = false;
-    double rate_per_s = 0.0;        // drift: value change per second of the window
-    double delay_s = 0.0;           // delay
-    double probability = 0.0;       // spike: per sample
-    std::vector<double> times_s;    // spike: at these times (after the trigger), one sample each
+    double rate_per_s = 0.0;         // drift: value change per second of the window
+    double delay_s = 0.0;            // delay
+    double probability = 0.0;        // spike: per sample
+    std::vector<double> times_s;     // spike: at these times (after the trigger), one sample each
     double on_s = 1.0, off_s = 1.0;  // intermittent: output present for on_s, dropped for off_s
-    double frequency_hz = 1.0;      // oscillation
+    double frequency_hz = 1.0;       // oscillation
     double phase_deg = 0.0;
     Schedule schedule;
     Trigger trigger;
 };
 
 class Fault {
-public:
+  public:
     // Keeps up to delay_capacity samples for the delay fault (allocated once, here).
     explicit Fault(FaultSpec spec, std::size_t delay_capacity = 4096);
     void evaluate_trigger(double t_s, const ValueLookup& lookup) { activation_.evaluate(t_s, lookup); }
@@ -45,10 +57,10 @@ public:
     std::optional<double> apply(double t_s, double value, Rng& rng);
     const FaultSpec& spec() const { return spec_; }
     const Activation& activation() const { return activation_; }
-    std::uint64_t dropped() const { return dropped_; }           // samples this fault removed
+    std::uint64_t dropped() const { return dropped_; }            // samples this fault removed
     std::uint64_t delay_overflows() const { return overflows_; }  // delay history lost to the capacity
 
-private:
+  private:
     std::optional<double> delayed(double t_s, double value);
     FaultSpec spec_;
     Activation activation_;

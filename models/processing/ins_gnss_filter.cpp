@@ -16,7 +16,8 @@ InsGnssFilter::InsGnssFilter(InsGnssFilterSettings settings) : s_(settings) {
         s_.initial_position_sigma_m * s_.initial_position_sigma_m,
         s_.initial_velocity_sigma_mps * s_.initial_velocity_sigma_mps,
         s_.initial_velocity_sigma_mps * s_.initial_velocity_sigma_mps,
-        s_.initial_tilt_sigma_rad * s_.initial_tilt_sigma_rad, s_.initial_tilt_sigma_rad * s_.initial_tilt_sigma_rad,
+        s_.initial_tilt_sigma_rad * s_.initial_tilt_sigma_rad,
+        s_.initial_tilt_sigma_rad * s_.initial_tilt_sigma_rad,
         s_.initial_azimuth_sigma_rad * s_.initial_azimuth_sigma_rad;
 }
 
@@ -33,10 +34,11 @@ void InsGnssFilter::flush() {
     const double dt = pending_s_;
     if (dt <= 0.0) return;
     const double an = sum_an_ / dt, ae = sum_ae_ / dt;
-    const double r = std::sqrt(wgs84::meridian_radius_m(lat_rad_) * wgs84::prime_vertical_radius_m(lat_rad_)) + height_m_;
+    const double r =
+        std::sqrt(wgs84::meridian_radius_m(lat_rad_) * wgs84::prime_vertical_radius_m(lat_rad_)) + height_m_;
     const double g = wgs84::normal_gravity_mps2(lat_rad_, height_m_);
-    // exp(F dt) in closed form: per channel the Schuler transition of (p, v, tilt); the azimuth error acts as a
-    // constant acceleration a_cross * psi over the interval.
+    // exp(F dt) in closed form: per channel the Schuler transition of (p, v, tilt); the azimuth error acts as
+    // a constant acceleration a_cross * psi over the interval.
     const double nu = std::sqrt(g / r), c = std::cos(nu * dt), s = std::sin(nu * dt);
     Matrix phi = Matrix::Identity();
     const int channels[2][3] = {{kPn, kVn, kTn}, {kPe, kVe, kTe}};
@@ -63,8 +65,9 @@ void InsGnssFilter::flush() {
 }
 
 double InsGnssFilter::update(const NavSolution& ins, const NavSolution& gnss) {
-    return update(ins, gnss, {s_.gnss_position_sigma_m, s_.gnss_position_sigma_m, s_.gnss_velocity_sigma_mps,
-                              s_.gnss_velocity_sigma_mps});
+    return update(ins, gnss,
+                  {s_.gnss_position_sigma_m, s_.gnss_position_sigma_m, s_.gnss_velocity_sigma_mps,
+                   s_.gnss_velocity_sigma_mps});
 }
 
 double InsGnssFilter::update(const NavSolution& ins, const NavSolution& gnss, const GnssSigma& sigma) {
@@ -73,8 +76,8 @@ double InsGnssFilter::update(const NavSolution& ins, const NavSolution& gnss, co
     const double m = wgs84::meridian_radius_m(lat) + height_m_;
     const double n = (wgs84::prime_vertical_radius_m(lat) + height_m_) * std::cos(lat);
     Eigen::Vector4d z((ins.lat_deg - gnss.lat_deg) * wgs84::kDeg * m,
-                      wgs84::wrap_pi((ins.lon_deg - gnss.lon_deg) * wgs84::kDeg) * n, ins.v_north_mps - gnss.v_north_mps,
-                      ins.v_east_mps - gnss.v_east_mps);
+                      wgs84::wrap_pi((ins.lon_deg - gnss.lon_deg) * wgs84::kDeg) * n,
+                      ins.v_north_mps - gnss.v_north_mps, ins.v_east_mps - gnss.v_east_mps);
     Eigen::Matrix<double, 4, kStates> h = Eigen::Matrix<double, 4, kStates>::Zero();
     h(0, kPn) = h(1, kPe) = h(2, kVn) = h(3, kVe) = 1.0;
     Eigen::Matrix4d rm = Eigen::Matrix4d::Zero();

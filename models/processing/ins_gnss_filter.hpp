@@ -1,7 +1,7 @@
 #pragma once
-// Integrated processing (seed 3.1 + 3.9): an INS + GNSS error-state Kalman filter. States: north/east position
-// error, north/east velocity error, platform tilts, azimuth error, with the Schuler dynamics of the full INS
-// model. The covariance is propagated in one exact step (matrix exponential) per measurement or per
+// Integrated processing (seed 3.1 + 3.9): an INS + GNSS error-state Kalman filter. States: north/east
+// position error, north/east velocity error, platform tilts, azimuth error, with the Schuler dynamics of the
+// full INS model. The covariance is propagated in one exact step (matrix exponential) per measurement or per
 // max_propagation_s, so the filter costs almost nothing at the INS rate.
 #include <Eigen/Core>
 
@@ -10,9 +10,9 @@ namespace hilgate::models {
 struct InsGnssFilterSettings {
     double gnss_position_sigma_m = 4.0;
     double gnss_velocity_sigma_mps = 0.1;
-    double accel_noise_mps2 = 2e-3;       // white acceleration error density, m/s^2 per sqrt(Hz)
-    double gyro_noise_radps = 1e-6;       // white tilt-rate density, rad/s per sqrt(Hz)
-    double azimuth_noise_radps = 2e-6;    // azimuth error random walk, rad/s per sqrt(Hz)
+    double accel_noise_mps2 = 2e-3;     // white acceleration error density, m/s^2 per sqrt(Hz)
+    double gyro_noise_radps = 1e-6;     // white tilt-rate density, rad/s per sqrt(Hz)
+    double azimuth_noise_radps = 2e-6;  // azimuth error random walk, rad/s per sqrt(Hz)
     double initial_position_sigma_m = 50.0;
     double initial_velocity_sigma_mps = 0.5;
     double initial_tilt_sigma_rad = 2e-4;
@@ -39,14 +39,15 @@ struct InsErrorEstimate {
 };
 
 class InsGnssFilter {
-public:
+  public:
     static constexpr int kStates = 7;
     using Vector = Eigen::Matrix<double, kStates, 1>;
     using Matrix = Eigen::Matrix<double, kStates, kStates>;
 
     explicit InsGnssFilter(InsGnssFilterSettings settings = {});
     // Advances time with the current (INS-measured) north/east accelerations; cheap: accumulates.
-    void propagate(double dt_s, double accel_north_mps2, double accel_east_mps2, double lat_rad, double height_m);
+    void propagate(double dt_s, double accel_north_mps2, double accel_east_mps2, double lat_rad,
+                   double height_m);
     // Measurement update with simultaneous INS and GNSS solutions (z = INS - GNSS). Returns the normalised
     // innovation squared (chi-square with 4 degrees of freedom when the filter is consistent).
     double update(const NavSolution& ins, const NavSolution& gnss);
@@ -61,7 +62,7 @@ public:
     const Vector& state() const { return x_; }
     const Matrix& covariance() const { return p_; }
 
-private:
+  private:
     void flush();
     InsGnssFilterSettings s_;
     Vector x_ = Vector::Zero();

@@ -64,7 +64,7 @@ ChannelDynamics second_order(double omega, double zeta) {
 }
 
 class AirData final : public ChannelSensor {
-public:
+  public:
     AirData(const Params& p, std::uint64_t seed)
         : mach_omega_(param(p, "mach_omega_radps")),
           mach_zeta_(param(p, "mach_zeta")),
@@ -73,8 +73,8 @@ public:
           mach_gain_(param(p, "omega_mach_gain")) {
         add_output("pressure_altitude_m", "m",
                    Channel(channel_errors(p, "altitude_", "_m"),
-                           second_order(param(p, "altitude_omega_radps"), param(p, "altitude_zeta")), Wrap::none,
-                           mix_seed(seed, 1)));
+                           second_order(param(p, "altitude_omega_radps"), param(p, "altitude_zeta")),
+                           Wrap::none, mix_seed(seed, 1)));
         add_output("cas_mps", "m/s",
                    Channel(channel_errors(p, "cas_", "_mps"),
                            second_order(param(p, "cas_omega_radps"), param(p, "cas_zeta")), Wrap::none,
@@ -83,8 +83,8 @@ public:
                    Channel(channel_errors(p, "mach_", ""), second_order(mach_omega_, mach_zeta_), Wrap::none,
                            mix_seed(seed, 3)));
         add_output("tas_mps", "m/s",
-                   Channel(channel_errors(p, "tas_", "_mps"), second_order(mach_omega_, mach_zeta_), Wrap::none,
-                           mix_seed(seed, 4)));
+                   Channel(channel_errors(p, "tas_", "_mps"), second_order(mach_omega_, mach_zeta_),
+                           Wrap::none, mix_seed(seed, 4)));
     }
     void step(const TruthState& s, double dt_s) override {
         // The slow channels' dynamics follow altitude and speed; re-derived only on a 1 % change.
@@ -94,7 +94,8 @@ public:
             mach_now_ = s.mach;
             const double omega = mach_omega_ * std::pow(ratio, k_omega_) * (1.0 + mach_gain_ * s.mach);
             const double zeta = mach_zeta_ * std::pow(ratio, k_zeta_);
-            if (std::abs(omega - omega_now_) > 0.01 * omega_now_ || std::abs(zeta - zeta_now_) > 0.01 * zeta_now_) {
+            if (std::abs(omega - omega_now_) > 0.01 * omega_now_ ||
+                std::abs(zeta - zeta_now_) > 0.01 * zeta_now_) {
                 omega_now_ = omega;
                 zeta_now_ = zeta;
                 channels_[2].set_second_order(omega, zeta);
@@ -107,13 +108,13 @@ public:
         channels_[3].step(s.tas_mps, dt_s);
     }
 
-private:
+  private:
     double mach_omega_, mach_zeta_, k_omega_, k_zeta_, mach_gain_;
     double omega_now_ = 0.0, zeta_now_ = 0.0, ratio_now_ = -1.0, mach_now_ = -1.0;
 };
 
 class BaroAltimeter final : public ChannelSensor {
-public:
+  public:
     BaroAltimeter(const Params& p, std::uint64_t seed)
         : reference_altitude_m_(isa::pressure_altitude_m(param(p, "reference_pressure_pa"))),
           t0_(param(p, "time_constant_s")),
@@ -140,13 +141,13 @@ public:
         channels_[0].step(s.pressure_altitude_m - reference_altitude_m_, dt_s);
     }
 
-private:
+  private:
     double reference_altitude_m_, t0_, k_, s0_, a_, b_;
     double t_now_ = 0.0, p_now_ = 0.0;
 };
 
 class RadioAltimeter final : public ChannelSensor {
-public:
+  public:
     RadioAltimeter(const Params& p, std::uint64_t seed) : max_height_m_(param(p, "max_height_m")) {
         add_output("height_m", "m",
                    Channel(channel_errors(p, "", "_m"),
@@ -158,7 +159,7 @@ public:
         available_[0] = s.height_above_terrain_m >= 0.0 && s.height_above_terrain_m <= max_height_m_;
     }
 
-private:
+  private:
     double max_height_m_;
 };
 
@@ -167,7 +168,8 @@ private:
 namespace detail {
 const SensorTypeInfo& air_data_type() {
     static const SensorTypeInfo info{
-        "air_data", "air data system (3.3): H_a and V_pr second-order channels, M and V with altitude/speed dynamics",
+        "air_data",
+        "air data system (3.3): H_a and V_pr second-order channels, M and V with altitude/speed dynamics",
         kAirDataParams, [](const Params& p, std::uint64_t seed) -> std::unique_ptr<SensorModel> {
             return std::make_unique<AirData>(p, seed);
         }};
@@ -175,15 +177,17 @@ const SensorTypeInfo& air_data_type() {
 }
 const SensorTypeInfo& baro_altimeter_type() {
     static const SensorTypeInfo info{
-        "baro_altimeter", "barometric altimeter (3.10): first-order lag, sigma_H = sigma_H0 + a*H_a + b*H_a^2",
-        kBaroParams, [](const Params& p, std::uint64_t seed) -> std::unique_ptr<SensorModel> {
+        "baro_altimeter",
+        "barometric altimeter (3.10): first-order lag, sigma_H = sigma_H0 + a*H_a + b*H_a^2", kBaroParams,
+        [](const Params& p, std::uint64_t seed) -> std::unique_ptr<SensorModel> {
             return std::make_unique<BaroAltimeter>(p, seed);
         }};
     return info;
 }
 const SensorTypeInfo& radio_altimeter_type() {
     static const SensorTypeInfo info{
-        "radio_altimeter", "radio altimeter (3.11): height above terrain, continuous lag or discrete pulse form",
+        "radio_altimeter",
+        "radio altimeter (3.11): height above terrain, continuous lag or discrete pulse form",
         kRadioAltParams, [](const Params& p, std::uint64_t seed) -> std::unique_ptr<SensorModel> {
             return std::make_unique<RadioAltimeter>(p, seed);
         }};

@@ -23,7 +23,9 @@ constexpr std::array kStars{
 // clang-format on
 }  // namespace
 
-std::span<const Star> bright_stars() { return kStars; }
+std::span<const Star> bright_stars() {
+    return kStars;
+}
 
 double gmst_rad(double utc_s) {
     const double d = (utc_s - 946728000.0) / 86400.0;  // days from J2000.0 (2000-01-01 12:00)
@@ -46,10 +48,12 @@ AzimuthSensitivity azimuth_sensitivity(double lat, double az, double alt) {
     return {std::sin(lat) - std::cos(lat) * th * std::cos(az), th * std::sin(az)};
 }
 
-AltitudeGradient altitude_gradient(double lat, double az) { return {std::cos(az), std::cos(lat) * std::sin(az)}; }
+AltitudeGradient altitude_gradient(double lat, double az) {
+    return {std::cos(az), std::cos(lat) * std::sin(az)};
+}
 
-Fix two_star_fix(double h1, double ra1, double dec1, double h2, double ra2, double dec2, double gmst, double lat,
-                 double lon) {
+Fix two_star_fix(double h1, double ra1, double dec1, double h2, double ra2, double dec2, double gmst,
+                 double lat, double lon) {
     for (int i = 1; i <= 20; ++i) {
         const Horizontal s1 = horizontal(lat, lon, gmst, ra1, dec1);
         const Horizontal s2 = horizontal(lat, lon, gmst, ra2, dec2);

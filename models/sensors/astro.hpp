@@ -46,7 +46,7 @@ struct Fix {
     bool converged;
 };
 // Solves the two altitude equations for (phi, lambda) by Newton's method from an initial guess.
-Fix two_star_fix(double h1_rad, double ra1_rad, double dec1_rad, double h2_rad, double ra2_rad, double dec2_rad,
-                 double gmst_rad, double guess_lat_rad, double guess_lon_rad);
+Fix two_star_fix(double h1_rad, double ra1_rad, double dec1_rad, double h2_rad, double ra2_rad,
+                 double dec2_rad, double gmst_rad, double guess_lat_rad, double guess_lon_rad);
 
 }  // namespace hilgate::models::astro

@@ -1,8 +1,8 @@
 // Seed 3.8: the horizontal astrocompass and the astro-orientator.
 #include <array>
+#include <cmath>
 #include <stdexcept>
 #include <string>
-#include <cmath>
 
 #include "models/errors/processes.hpp"
 #include "models/sensors/astro.hpp"
@@ -43,10 +43,12 @@ struct StarView {
     astro::Horizontal hz{};
 };
 
-bool in_band(double alt, double lo, double hi) { return alt >= lo && alt <= hi; }
+bool in_band(double alt, double lo, double hi) {
+    return alt >= lo && alt <= hi;
+}
 
 class AstroCompass final : public SensorModel {
-public:
+  public:
     AstroCompass(const Params& p, std::uint64_t seed)
         : rng_(seed),
           fixed_star_(static_cast<int>(param(p, "star"))),
@@ -71,7 +73,8 @@ public:
             started_ = true;
             update_geometry(s);
         }
-        const double e_lat = dlat_.step(dt_s, rng_), e_lon = dlon_.step(dt_s, rng_), tilt = tilt_.step(dt_s, rng_);
+        const double e_lat = dlat_.step(dt_s, rng_), e_lon = dlon_.step(dt_s, rng_),
+                     tilt = tilt_.step(dt_s, rng_);
         // Heading = computed azimuth - measured course angle: psi + dB + dC.
         const double delta_b = k_.per_lon * e_lon + k_.per_lat * e_lat;
         const double delta_c = tilt * tan_h_ + noise_.step(rng_);
@@ -86,7 +89,7 @@ public:
     double realisation(std::size_t) const override { return output_deg_; }
     bool available(std::size_t) const override { return visible_; }
 
-private:
+  private:
     static double sq(double x) { return x * x; }
     void update_geometry(const TruthState& s) {
         const double gmst = astro::gmst_rad(s.utc_s);
@@ -95,7 +98,8 @@ private:
             const auto& st = astro::bright_stars()[static_cast<std::size_t>(star_.index)];
             star_.hz = astro::horizontal(s.lat_rad, s.lon_rad, gmst, st.ra_deg * kDeg, st.dec_deg * kDeg);
         }
-        if (fixed_star_ < 0 && (star_.index < 0 || !in_band(star_.hz.altitude_rad, lo_, hi_))) choose(s, gmst);
+        if (fixed_star_ < 0 && (star_.index < 0 || !in_band(star_.hz.altitude_rad, lo_, hi_)))
+            choose(s, gmst);
         visible_ = star_.index >= 0 && in_band(star_.hz.altitude_rad, lo_, hi_);
         k_ = astro::azimuth_sensitivity(s.lat_rad, star_.hz.azimuth_rad, star_.hz.altitude_rad);
         tan_h_ = std::tan(star_.hz.altitude_rad);
@@ -104,9 +108,12 @@ private:
         star_ = {};
         const auto stars = astro::bright_stars();
         for (std::size_t i = 0; i < stars.size(); ++i) {
-            const auto hz = astro::horizontal(s.lat_rad, s.lon_rad, gmst, stars[i].ra_deg * kDeg, stars[i].dec_deg * kDeg);
-            if (!in_band(hz.altitude_rad, lo_ + 2 * kDeg, hi_ - 2 * kDeg)) continue;  // margin: keep it a while
-            if (star_.index < 0 || stars[i].magnitude < stars[static_cast<std::size_t>(star_.index)].magnitude)
+            const auto hz = astro::horizontal(s.lat_rad, s.lon_rad, gmst, stars[i].ra_deg * kDeg,
+                                              stars[i].dec_deg * kDeg);
+            if (!in_band(hz.altitude_rad, lo_ + 2 * kDeg, hi_ - 2 * kDeg))
+                continue;  // margin: keep it a while
+            if (star_.index < 0 ||
+                stars[i].magnitude < stars[static_cast<std::size_t>(star_.index)].magnitude)
                 star_ = {static_cast<int>(i), hz};
         }
     }
@@ -125,7 +132,7 @@ private:
 };
 
 class AstroOrientator final : public SensorModel {
-public:
+  public:
     AstroOrientator(const Params& p, std::uint64_t seed)
         : rng_(seed),
           lo_(param(p, "min_altitude_deg") * kDeg),
@@ -158,7 +165,7 @@ public:
     }
     bool available(std::size_t) const override { return valid_; }
 
-private:
+  private:
     void fix(const TruthState& s, double b1, double b2) {
         const double gmst = astro::gmst_rad(s.utc_s);
         const auto stars = astro::bright_stars();
@@ -166,7 +173,8 @@ private:
         std::size_t best_i = 0, best_j = 0;
         double best = 0.0;
         for (std::size_t i = 0; i < stars.size(); ++i)
-            hz[i] = astro::horizontal(s.lat_rad, s.lon_rad, gmst, stars[i].ra_deg * kDeg, stars[i].dec_deg * kDeg);
+            hz[i] = astro::horizontal(s.lat_rad, s.lon_rad, gmst, stars[i].ra_deg * kDeg,
+                                      stars[i].dec_deg * kDeg);
         for (std::size_t i = 0; i < stars.size(); ++i) {
             if (!in_band(hz[i].altitude_rad, lo_, hi_)) continue;
             for (std::size_t j = i + 1; j < stars.size(); ++j) {
@@ -182,8 +190,9 @@ private:
         const double sh = noise_.sigma();
         const double m1 = hz[best_i].altitude_rad + b1 + noise_.step(rng_);
         const double m2 = hz[best_j].altitude_rad + b2 + noise_.step(rng_);
-        const auto f = astro::two_star_fix(m1, s1.ra_deg * kDeg, s1.dec_deg * kDeg, m2, s2.ra_deg * kDeg,
-                                           s2.dec_deg * kDeg, gmst, s.lat_rad + guess_error_, s.lon_rad - guess_error_);
+        const auto f =
+            astro::two_star_fix(m1, s1.ra_deg * kDeg, s1.dec_deg * kDeg, m2, s2.ra_deg * kDeg,
+                                s2.dec_deg * kDeg, gmst, s.lat_rad + guess_error_, s.lon_rad - guess_error_);
         valid_ = f.converged;
         error_lat_deg_ = (f.lat_rad - s.lat_rad) * kRad2Deg;
         error_lon_deg_ = wgs84::wrap_pi(f.lon_rad - s.lon_rad) * kRad2Deg;
@@ -192,8 +201,10 @@ private:
         const auto g2 = astro::altitude_gradient(s.lat_rad, hz[best_j].azimuth_rad);
         const double det = g1.per_lat * g2.per_lon - g1.per_lon * g2.per_lat;
         const double var_h = bias1_.sigma() * bias1_.sigma() + sh * sh;
-        sigma_lat_deg_ = std::sqrt(var_h * (g2.per_lon * g2.per_lon + g1.per_lon * g1.per_lon)) / std::abs(det) * kRad2Deg;
-        sigma_lon_deg_ = std::sqrt(var_h * (g2.per_lat * g2.per_lat + g1.per_lat * g1.per_lat)) / std::abs(det) * kRad2Deg;
+        sigma_lat_deg_ =
+            std::sqrt(var_h * (g2.per_lon * g2.per_lon + g1.per_lon * g1.per_lon)) / std::abs(det) * kRad2Deg;
+        sigma_lon_deg_ =
+            std::sqrt(var_h * (g2.per_lat * g2.per_lat + g1.per_lat * g1.per_lat)) / std::abs(det) * kRad2Deg;
     }
 
     Rng rng_;
@@ -213,7 +224,8 @@ private:
 namespace detail {
 const SensorTypeInfo& astro_compass_type() {
     static const SensorTypeInfo info{
-        "astro_compass", "horizontal astrocompass (3.8): heading from a star, errors dB(dlambda, dphi) + dC = tilt*tan h",
+        "astro_compass",
+        "horizontal astrocompass (3.8): heading from a star, errors dB(dlambda, dphi) + dC = tilt*tan h",
         kCompassParams, [](const Params& p, std::uint64_t seed) -> std::unique_ptr<SensorModel> {
             return std::make_unique<AstroCompass>(p, seed);
         }};

@@ -59,9 +59,12 @@ double Channel::noise_input_scale(double dt_s) {
 
 double Channel::wrap(double deg) const {
     switch (wrap_) {
-        case Wrap::deg360: return wgs84::wrap_360(deg);
-        case Wrap::deg180: return wgs84::wrap_180(deg);
-        case Wrap::none: break;
+        case Wrap::deg360:
+            return wgs84::wrap_360(deg);
+        case Wrap::deg180:
+            return wgs84::wrap_180(deg);
+        case Wrap::none:
+            break;
     }
     return deg;
 }
@@ -116,7 +119,8 @@ void ChannelSensor::add_output(std::string name, std::string unit, const Channel
 
 double param(const Params& p, std::string_view name) {
     const auto it = p.find(name);
-    if (it == p.end()) throw std::invalid_argument("internal: parameter '" + std::string(name) + "' not declared");
+    if (it == p.end())
+        throw std::invalid_argument("internal: parameter '" + std::string(name) + "' not declared");
     return it->second;
 }
 

@@ -11,13 +11,13 @@
 namespace hilgate::models {
 
 struct ChannelErrors {
-    double bias_sigma = 0.0;        // random constant
-    double bias_percent = 0.0;      // random constant proportional to |truth| (scale-factor error), percent
-    double bias_interval_s = 0.0;   // redraw interval of the constants, <= 0: once per run
-    double markov_sigma = 0.0;      // slowly varying error (first-order Gauss-Markov)
+    double bias_sigma = 0.0;       // random constant
+    double bias_percent = 0.0;     // random constant proportional to |truth| (scale-factor error), percent
+    double bias_interval_s = 0.0;  // redraw interval of the constants, <= 0: once per run
+    double markov_sigma = 0.0;     // slowly varying error (first-order Gauss-Markov)
     double markov_tau_s = 300.0;
-    double noise_sigma = 0.0;       // fluctuation at the output
-    double noise_percent = 0.0;     // fluctuation proportional to |truth|, percent
+    double noise_sigma = 0.0;    // fluctuation at the output
+    double noise_percent = 0.0;  // fluctuation proportional to |truth|, percent
 };
 
 enum class LinkKind { none, first_order, second_order, pulse };
@@ -28,11 +28,11 @@ struct ChannelDynamics {
     double time_constant_s = 0.0;  // first order
     double omega_radps = 10.0;     // second order
     double zeta = 0.7;
-    double pulse_period_s = 0.0;   // pulse
+    double pulse_period_s = 0.0;  // pulse
 };
 
 class Channel {
-public:
+  public:
     Channel() = default;
     Channel(ChannelErrors errors, ChannelDynamics dynamics, Wrap wrap, std::uint64_t seed);
     void step(double truth, double dt_s);
@@ -46,7 +46,7 @@ public:
     double total_error() const { return realisation_ - reference_; }
     const ChannelErrors& errors() const { return errors_; }
 
-private:
+  private:
     double noise_input_scale(double dt_s);
     double wrap(double deg) const;
     ChannelErrors errors_;
@@ -67,20 +67,21 @@ private:
 
 // A model made of independent channels, one per output (most of the seed's sensors).
 class ChannelSensor : public SensorModel {
-public:
+  public:
     const std::vector<OutputInfo>& outputs() const override { return outputs_; }
     Reference reference(std::size_t i) const override { return channels_[i].reference(); }
     double realisation(std::size_t i) const override { return channels_[i].realisation(); }
     bool available(std::size_t i) const override { return available_[i]; }
 
-protected:
+  protected:
     void add_output(std::string name, std::string unit, const Channel& channel);
     std::vector<OutputInfo> outputs_;
     std::vector<Channel> channels_;
     std::vector<char> available_;
 };
 
-// Reads `<prefix>bias_sigma<unit>`, `<prefix>bias_percent`, `<prefix>bias_interval_s`, `<prefix>markov_sigma<unit>`,
+// Reads `<prefix>bias_sigma<unit>`, `<prefix>bias_percent`, `<prefix>bias_interval_s`,
+// `<prefix>markov_sigma<unit>`,
 // `<prefix>markov_tau_s`, `<prefix>noise_sigma<unit>`, `<prefix>noise_percent` (those a model declares).
 ChannelErrors channel_errors(const Params& p, std::string_view prefix, std::string_view unit);
 ChannelDynamics lag_or_pulse(double time_constant_s, double pulse_rate_hz);

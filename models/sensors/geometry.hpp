@@ -12,8 +12,10 @@ struct Sight {
     wgs84::Vec3 ned;
     double horizontal_m;
     double range_m;  // slant range
-    double azimuth_rad() const { return wgs84::wrap_two_pi(std::atan2(ned[1], ned[0])); }  // from north, clockwise
-    double elevation_rad() const { return std::atan2(-ned[2], horizontal_m); }          // above the horizontal
+    double azimuth_rad() const {
+        return wgs84::wrap_two_pi(std::atan2(ned[1], ned[0]));
+    }                                                                           // from north, clockwise
+    double elevation_rad() const { return std::atan2(-ned[2], horizontal_m); }  // above the horizontal
 };
 
 inline Sight sight_from_ned(const wgs84::Vec3& ned) {
@@ -32,18 +34,21 @@ struct Site {
     wgs84::Vec3 ecef;
     std::array<double, 9> rotation;
     explicit Site(const wgs84::Geodetic& g)
-        : where(g), ecef(wgs84::ecef_from_geodetic(g)), rotation(wgs84::ecef_to_ned_rotation(g.lat_rad, g.lon_rad)) {}
+        : where(g),
+          ecef(wgs84::ecef_from_geodetic(g)),
+          rotation(wgs84::ecef_to_ned_rotation(g.lat_rad, g.lon_rad)) {}
 };
 
 // The aircraft seen from a site (in the site's NED).
 inline Sight sight_from(const Site& site, const TruthState& s) {
-    return sight_from_ned(rotate(site.rotation, {s.ecef_m[0] - site.ecef[0], s.ecef_m[1] - site.ecef[1],
-                                                 s.ecef_m[2] - site.ecef[2]}));
+    return sight_from_ned(rotate(
+        site.rotation, {s.ecef_m[0] - site.ecef[0], s.ecef_m[1] - site.ecef[1], s.ecef_m[2] - site.ecef[2]}));
 }
 
 // A point seen from the aircraft (in the aircraft's NED).
 inline Sight sight_to(const TruthState& s, const wgs84::Vec3& target) {
-    return sight_from_ned(rotate(s.ecef_to_ned, {target[0] - s.ecef_m[0], target[1] - s.ecef_m[1], target[2] - s.ecef_m[2]}));
+    return sight_from_ned(
+        rotate(s.ecef_to_ned, {target[0] - s.ecef_m[0], target[1] - s.ecef_m[1], target[2] - s.ecef_m[2]}));
 }
 
 // Radio line of sight over a 4/3 Earth: 4.12 km * (sqrt(h1) + sqrt(h2)), heights in metres above terrain.

@@ -11,10 +11,14 @@ using wgs84::kPi;
 
 std::string_view to_string(SolveError e) {
     switch (e) {
-        case SolveError::too_few_satellites: return "fewer than 4 satellites";
-        case SolveError::too_many_satellites: return "more than 64 satellites";
-        case SolveError::singular_geometry: return "singular satellite geometry";
-        case SolveError::no_convergence: return "the iteration did not converge";
+        case SolveError::too_few_satellites:
+            return "fewer than 4 satellites";
+        case SolveError::too_many_satellites:
+            return "more than 64 satellites";
+        case SolveError::singular_geometry:
+            return "singular satellite geometry";
+        case SolveError::no_convergence:
+            return "the iteration did not converge";
     }
     return "?";
 }
@@ -95,7 +99,8 @@ std::optional<Solution> solve(std::span<const Observation> obs, SolveError* erro
             rhs.noalias() += h * (obs[i].pseudorange_m - range - x[3]);
         }
         const Eigen::LDLT<Eigen::Matrix4d> ldlt(normal);
-        if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-12)) return fail(SolveError::singular_geometry);
+        if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-12))
+            return fail(SolveError::singular_geometry);
         const Eigen::Vector4d dx = ldlt.solve(rhs);
         x += dx;
         sol.iterations = it;

@@ -1,7 +1,8 @@
 #pragma once
 // Seed 3.9: GNSS. A Walker constellation (GPS-like 24/6/1 by default), the pseudorange equations as the seed
-// states them (D_i = |r_i - r| + c*dt, and the rate D_i' = (r_i - r).(v_i - v)/R_i + dD'), and their iterative
-// least-squares solution with DOPs and residuals. No Earth-rotation, ionosphere or troposphere terms.
+// states them (D_i = |r_i - r| + c*dt, and the rate D_i' = (r_i - r).(v_i - v)/R_i + dD'), and their
+// iterative least-squares solution with DOPs and residuals. No Earth-rotation, ionosphere or troposphere
+// terms.
 #include <array>
 #include <cstddef>
 #include <optional>
@@ -27,8 +28,8 @@ struct WalkerConstellation {
     int phasing = 1;
     double inclination_deg = 55.0;
     double orbit_radius_m = 26559700.0;
-    // ECEF positions and velocities (circular Kepler orbits, Earth rotation) at t_s seconds of constellation time.
-    // Writes min(out.size(), satellites) entries and returns the count.
+    // ECEF positions and velocities (circular Kepler orbits, Earth rotation) at t_s seconds of constellation
+    // time. Writes min(out.size(), satellites) entries and returns the count.
     std::size_t at(double t_s, std::span<SatelliteState> out) const;
 };
 
@@ -68,8 +69,8 @@ struct SolveOptions {
     bool earth_rotation = false;
 };
 
-// Gauss-Newton for position and clock bias from `initial` (default: the Earth's centre), then the linear solution
-// for velocity and clock drift when every observation has a rate. No heap allocation.
+// Gauss-Newton for position and clock bias from `initial` (default: the Earth's centre), then the linear
+// solution for velocity and clock drift when every observation has a rate. No heap allocation.
 std::optional<Solution> solve(std::span<const Observation> observations, SolveError* error = nullptr,
                               const Vec3& initial = {0.0, 0.0, 0.0}, SolveOptions options = {});
 

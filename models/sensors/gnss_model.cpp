@@ -34,11 +34,25 @@ constexpr std::array kGnssParams{
 // clang-format on
 
 enum Out {
-    kLat, kLon, kHeight, kVn, kVe, kVd, kGs, kTrack, kClock, kDrift, kPdop, kHdop, kVdop, kSats, kOutputs
+    kLat,
+    kLon,
+    kHeight,
+    kVn,
+    kVe,
+    kVd,
+    kGs,
+    kTrack,
+    kClock,
+    kDrift,
+    kPdop,
+    kHdop,
+    kVdop,
+    kSats,
+    kOutputs
 };
 
 class GnssReceiver final : public SensorModel {
-public:
+  public:
     GnssReceiver(const Params& p, std::uint64_t seed)
         : rng_(seed),
           mask_(param(p, "elevation_mask_deg") * kDeg),
@@ -60,11 +74,20 @@ public:
         sigma_bias_ = param(p, "pseudorange_bias_sigma_m");
         clock_bias_ = rng_.normal(param(p, "clock_bias_sigma_m"));
         clock_drift_ = rng_.normal(param(p, "clock_drift_sigma_mps"));
-        outputs_ = {{"latitude_deg", "deg"},       {"longitude_deg", "deg"},    {"height_m", "m"},
-                    {"velocity_north_mps", "m/s"}, {"velocity_east_mps", "m/s"}, {"velocity_down_mps", "m/s"},
-                    {"ground_speed_mps", "m/s"},   {"track_deg", "deg"},        {"clock_bias_m", "m"},
-                    {"clock_drift_mps", "m/s"},    {"pdop", "1"},               {"hdop", "1"},
-                    {"vdop", "1"},                 {"satellites", "1"}};
+        outputs_ = {{"latitude_deg", "deg"},
+                    {"longitude_deg", "deg"},
+                    {"height_m", "m"},
+                    {"velocity_north_mps", "m/s"},
+                    {"velocity_east_mps", "m/s"},
+                    {"velocity_down_mps", "m/s"},
+                    {"ground_speed_mps", "m/s"},
+                    {"track_deg", "deg"},
+                    {"clock_bias_m", "m"},
+                    {"clock_drift_mps", "m/s"},
+                    {"pdop", "1"},
+                    {"hdop", "1"},
+                    {"vdop", "1"},
+                    {"satellites", "1"}};
     }
     const std::vector<OutputInfo>& outputs() const override { return outputs_; }
 
@@ -92,50 +115,78 @@ public:
         const auto& c = sol_.cofactor_ned;
         const double gs_cof = 0.5 * (c[0] + c[4]);
         switch (i) {
-            case kLat: return {s.lat_rad * kRad2Deg, uere * std::sqrt(c[0]) / m * kRad2Deg};
-            case kLon: return {s.lon_rad * kRad2Deg, uere * std::sqrt(c[4]) / n * kRad2Deg};
-            case kHeight: return {s.height_m, uere * std::sqrt(c[8])};
-            case kVn: return {s.v_north_mps, rate_noise_ * std::sqrt(c[0])};
-            case kVe: return {s.v_east_mps, rate_noise_ * std::sqrt(c[4])};
-            case kVd: return {s.v_down_mps, rate_noise_ * std::sqrt(c[8])};
-            case kGs: return {s.ground_speed_mps, rate_noise_ * std::sqrt(gs_cof)};
+            case kLat:
+                return {s.lat_rad * kRad2Deg, uere * std::sqrt(c[0]) / m * kRad2Deg};
+            case kLon:
+                return {s.lon_rad * kRad2Deg, uere * std::sqrt(c[4]) / n * kRad2Deg};
+            case kHeight:
+                return {s.height_m, uere * std::sqrt(c[8])};
+            case kVn:
+                return {s.v_north_mps, rate_noise_ * std::sqrt(c[0])};
+            case kVe:
+                return {s.v_east_mps, rate_noise_ * std::sqrt(c[4])};
+            case kVd:
+                return {s.v_down_mps, rate_noise_ * std::sqrt(c[8])};
+            case kGs:
+                return {s.ground_speed_mps, rate_noise_ * std::sqrt(gs_cof)};
             case kTrack:
                 return {s.track_rad * kRad2Deg,
                         rate_noise_ * std::sqrt(gs_cof) / std::max(s.ground_speed_mps, 0.1) * kRad2Deg};
-            case kClock: return {clock_bias_, uere * sol_.tdop};
-            case kDrift: return {clock_drift_, rate_noise_ * sol_.tdop};
-            case kPdop: return {sol_.pdop, 0.0};
-            case kHdop: return {sol_.hdop, 0.0};
-            case kVdop: return {sol_.vdop, 0.0};
-            default: return {static_cast<double>(visible_), 0.0};
+            case kClock:
+                return {clock_bias_, uere * sol_.tdop};
+            case kDrift:
+                return {clock_drift_, rate_noise_ * sol_.tdop};
+            case kPdop:
+                return {sol_.pdop, 0.0};
+            case kHdop:
+                return {sol_.hdop, 0.0};
+            case kVdop:
+                return {sol_.vdop, 0.0};
+            default:
+                return {static_cast<double>(visible_), 0.0};
         }
     }
 
     double realisation(std::size_t i) const override {
         const TruthState& s = truth_;
         switch (i) {
-            case kLat: return (s.lat_rad + err_ned_[0] / (wgs84::meridian_radius_m(s.lat_rad) + s.height_m)) * kRad2Deg;
+            case kLat:
+                return (s.lat_rad + err_ned_[0] / (wgs84::meridian_radius_m(s.lat_rad) + s.height_m)) *
+                       kRad2Deg;
             case kLon:
                 return (s.lon_rad + err_ned_[1] / ((wgs84::prime_vertical_radius_m(s.lat_rad) + s.height_m) *
-                                                   std::cos(s.lat_rad))) * kRad2Deg;
-            case kHeight: return s.height_m - err_ned_[2];
-            case kVn: return s.v_north_mps + verr_ned_[0];
-            case kVe: return s.v_east_mps + verr_ned_[1];
-            case kVd: return s.v_down_mps + verr_ned_[2];
-            case kGs: return std::hypot(s.v_north_mps + verr_ned_[0], s.v_east_mps + verr_ned_[1]);
+                                                   std::cos(s.lat_rad))) *
+                       kRad2Deg;
+            case kHeight:
+                return s.height_m - err_ned_[2];
+            case kVn:
+                return s.v_north_mps + verr_ned_[0];
+            case kVe:
+                return s.v_east_mps + verr_ned_[1];
+            case kVd:
+                return s.v_down_mps + verr_ned_[2];
+            case kGs:
+                return std::hypot(s.v_north_mps + verr_ned_[0], s.v_east_mps + verr_ned_[1]);
             case kTrack:
-                return wgs84::wrap_360(std::atan2(s.v_east_mps + verr_ned_[1], s.v_north_mps + verr_ned_[0]) * kRad2Deg);
-            case kClock: return sol_.clock_bias_m;
-            case kDrift: return sol_.clock_drift_mps;
-            case kPdop: return sol_.pdop;
-            case kHdop: return sol_.hdop;
-            case kVdop: return sol_.vdop;
-            default: return static_cast<double>(visible_);
+                return wgs84::wrap_360(std::atan2(s.v_east_mps + verr_ned_[1], s.v_north_mps + verr_ned_[0]) *
+                                       kRad2Deg);
+            case kClock:
+                return sol_.clock_bias_m;
+            case kDrift:
+                return sol_.clock_drift_mps;
+            case kPdop:
+                return sol_.pdop;
+            case kHdop:
+                return sol_.hdop;
+            case kVdop:
+                return sol_.vdop;
+            default:
+                return static_cast<double>(visible_);
         }
     }
     bool available(std::size_t i) const override { return i == kSats || valid_; }
 
-private:
+  private:
     void fix(const TruthState& s) {
         std::array<gnss::SatelliteState, gnss::kMaxSatellites> sats;
         const std::size_t n = constellation_.at(s.utc_s - kConstellationEpochUtc, sats);
@@ -152,7 +203,9 @@ private:
             const double range = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
             if (std::asin(-down / range) < mask_) continue;
             double rate = 0.0;
-            for (int j = 0; j < 3; ++j) rate += d[static_cast<std::size_t>(j)] * (sat.velocity_mps[static_cast<std::size_t>(j)] - v[static_cast<std::size_t>(j)]);
+            for (int j = 0; j < 3; ++j)
+                rate += d[static_cast<std::size_t>(j)] *
+                        (sat.velocity_mps[static_cast<std::size_t>(j)] - v[static_cast<std::size_t>(j)]);
             obs[m].position_m = sat.position_m;
             obs[m].velocity_mps = sat.velocity_mps;
             obs[m].pseudorange_m = range + clock_bias_ + bias_[k].value() + rng_.normal(noise_);
@@ -166,7 +219,8 @@ private:
         if (!valid_) return;
         sol_ = *sol;
         const wgs84::Vec3 dr{sol_.position_m[0] - r[0], sol_.position_m[1] - r[1], sol_.position_m[2] - r[2]};
-        const wgs84::Vec3 dv{sol_.velocity_mps[0] - v[0], sol_.velocity_mps[1] - v[1], sol_.velocity_mps[2] - v[2]};
+        const wgs84::Vec3 dv{sol_.velocity_mps[0] - v[0], sol_.velocity_mps[1] - v[1],
+                             sol_.velocity_mps[2] - v[2]};
         err_ned_ = wgs84::ned_from_ecef_delta(here, dr);
         verr_ned_ = wgs84::ned_from_ecef_delta(here, dv);
     }
@@ -188,11 +242,13 @@ private:
 
 namespace detail {
 const SensorTypeInfo& gnss_type() {
-    static const SensorTypeInfo info{
-        "gnss", "satellite navigation (3.9): Walker constellation, pseudoranges and rates, least-squares fix with DOPs",
-        kGnssParams, [](const Params& p, std::uint64_t seed) -> std::unique_ptr<SensorModel> {
-            return std::make_unique<GnssReceiver>(p, seed);
-        }};
+    static const SensorTypeInfo info{"gnss",
+                                     "satellite navigation (3.9): Walker constellation, pseudoranges and "
+                                     "rates, least-squares fix with DOPs",
+                                     kGnssParams,
+                                     [](const Params& p, std::uint64_t seed) -> std::unique_ptr<SensorModel> {
+                                         return std::make_unique<GnssReceiver>(p, seed);
+                                     }};
     return info;
 }
 }  // namespace detail

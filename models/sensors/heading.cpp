@@ -31,7 +31,7 @@ constexpr std::array kHeadingParams{
 // clang-format on
 
 class HeadingSystem final : public SensorModel {
-public:
+  public:
     HeadingSystem(const Params& p, std::uint64_t seed)
         : rng_(seed),
           magnetic_(param(p, "magnetic") != 0.0),
@@ -52,8 +52,9 @@ public:
     const std::vector<OutputInfo>& outputs() const override { return outputs_; }
 
     void step(const TruthState& s, double dt_s) override {
-        const double lon_rate = s.v_east_mps / ((wgs84::prime_vertical_radius_from_sin_m(-s.ecef_to_ned[8]) + s.height_m) *
-                                                s.ecef_to_ned[2]);
+        const double lon_rate =
+            s.v_east_mps /
+            ((wgs84::prime_vertical_radius_from_sin_m(-s.ecef_to_ned[8]) + s.height_m) * s.ecef_to_ned[2]);
         const double methodical = heading::methodical_rate_radps(s.lat_rad, lon_rate, compensator_lat_);
         const double cardan = heading::cardan_error_rad(s.heading_rad, s.roll_rad);
         const double drift = drift_const_ + drift_markov_.step(dt_s, rng_);
@@ -78,20 +79,22 @@ public:
         const double t = elapsed_s_;
         double var = 0.0;
         if (magnetic_) {
-            // Linear slaving: the gyro error follows the magnetic error through a lag of tc; drift gives drift*tc.
+            // Linear slaving: the gyro error follows the magnetic error through a lag of tc; drift gives
+            // drift*tc.
             const double decay = std::exp(-t / tc_);
             const double tau = mag_markov_.tau_s();
             var = sq(s0_ * decay) + sq(smb_ * (1 - decay)) + sq(mag_markov_.sigma()) * tau / (tau + tc_) +
                   sq(sc_ * tc_ * (1 - decay)) +
                   sq(drift_markov_.sigma() * tc_) * drift_markov_.tau_s() / (drift_markov_.tau_s() + tc_);
         } else {
-            var = sq(s0_) + sq(sc_ * t) + sq(integrated_markov_sigma(drift_markov_.sigma(), drift_markov_.tau_s(), t));
+            var = sq(s0_) + sq(sc_ * t) +
+                  sq(integrated_markov_sigma(drift_markov_.sigma(), drift_markov_.tau_s(), t));
         }
         return {expected_deg_, std::sqrt(var) * kRad2Deg};
     }
     double realisation(std::size_t) const override { return output_deg_; }
 
-private:
+  private:
     static double sq(double x) { return x * x; }
     double correction(double difference) const {
         return std::clamp(wgs84::wrap_pi(difference) / tc_, -limit_, limit_);
@@ -114,7 +117,8 @@ private:
 namespace detail {
 const SensorTypeInfo& heading_type() {
     static const SensorTypeInfo info{
-        "heading", "heading system (3.2): gyro semi-compass (Earth-rate, cardan, drift) or gyro-magnetic (slaved) mode",
+        "heading",
+        "heading system (3.2): gyro semi-compass (Earth-rate, cardan, drift) or gyro-magnetic (slaved) mode",
         kHeadingParams, [](const Params& p, std::uint64_t seed) -> std::unique_ptr<SensorModel> {
             return std::make_unique<HeadingSystem>(p, seed);
         }};

@@ -1,6 +1,6 @@
-// Seed 3.1: the INS. Full model: per horizontal channel an undamped Schuler loop driven by accelerometer errors,
-// gyro drifts and initial errors, the azimuth error coupled through the cross acceleration; discretised exactly
-// for inputs held over a step. Simplified model: constant errors per estimation interval.
+// Seed 3.1: the INS. Full model: per horizontal channel an undamped Schuler loop driven by accelerometer
+// errors, gyro drifts and initial errors, the azimuth error coupled through the cross acceleration;
+// discretised exactly for inputs held over a step. Simplified model: constant errors per estimation interval.
 #include <array>
 #include <cmath>
 
@@ -40,7 +40,7 @@ struct SchulerChannel {
 };
 
 class FullIns final : public SensorModel {
-public:
+  public:
     FullIns(const Params& p, std::uint64_t seed) : rng_(seed) {
         sa_ = param(p, "accel_bias_sigma_mps2");
         sg_ = param(p, "gyro_drift_sigma_degph") * kDegPerHour;
@@ -58,8 +58,8 @@ public:
         }
         psi_ = rng_.normal(spsi0_);
         azimuth_drift_ = rng_.normal(saz_);
-        outputs_ = {{"latitude_deg", "deg"},  {"longitude_deg", "deg"}, {"velocity_north_mps", "m/s"},
-                    {"velocity_east_mps", "m/s"}, {"heading_deg", "deg"}, {"pitch_deg", "deg"},
+        outputs_ = {{"latitude_deg", "deg"},      {"longitude_deg", "deg"}, {"velocity_north_mps", "m/s"},
+                    {"velocity_east_mps", "m/s"}, {"heading_deg", "deg"},   {"pitch_deg", "deg"},
                     {"roll_deg", "deg"}};
     }
     const std::vector<OutputInfo>& outputs() const override { return outputs_; }
@@ -67,7 +67,8 @@ public:
     void step(const TruthState& s, double dt_s) override {
         const double sin_lat = -s.ecef_to_ned[8];
         const double r = std::sqrt(wgs84::meridian_radius_from_sin_m(sin_lat) *
-                                   wgs84::prime_vertical_radius_from_sin_m(sin_lat)) + s.height_m;
+                                   wgs84::prime_vertical_radius_from_sin_m(sin_lat)) +
+                         s.height_m;
         const double g = wgs84::normal_gravity_from_sin_mps2(sin_lat, s.height_m);
         const double nu = std::sqrt(g / r);
         if (started_) {
@@ -105,15 +106,24 @@ public:
         const double spsi = std::sqrt(sq(spsi0_) + sq(t * saz_));
         const TruthState& s = truth_;
         switch (i) {
-            case 0: return {s.lat_rad * kRad2Deg, sp / (wgs84::meridian_radius_m(s.lat_rad) + s.height_m) * kRad2Deg};
+            case 0:
+                return {s.lat_rad * kRad2Deg,
+                        sp / (wgs84::meridian_radius_m(s.lat_rad) + s.height_m) * kRad2Deg};
             case 1:
                 return {s.lon_rad * kRad2Deg,
-                        sp / ((wgs84::prime_vertical_radius_m(s.lat_rad) + s.height_m) * std::cos(s.lat_rad)) * kRad2Deg};
-            case 2: return {s.v_north_mps, sv};
-            case 3: return {s.v_east_mps, sv};
-            case 4: return {wgs84::wrap_360(s.heading_rad * kRad2Deg), spsi * kRad2Deg};
-            case 5: return {s.pitch_rad * kRad2Deg, sphi * kRad2Deg};
-            default: return {s.roll_rad * kRad2Deg, sphi * kRad2Deg};
+                        sp /
+                            ((wgs84::prime_vertical_radius_m(s.lat_rad) + s.height_m) * std::cos(s.lat_rad)) *
+                            kRad2Deg};
+            case 2:
+                return {s.v_north_mps, sv};
+            case 3:
+                return {s.v_east_mps, sv};
+            case 4:
+                return {wgs84::wrap_360(s.heading_rad * kRad2Deg), spsi * kRad2Deg};
+            case 5:
+                return {s.pitch_rad * kRad2Deg, sphi * kRad2Deg};
+            default:
+                return {s.roll_rad * kRad2Deg, sphi * kRad2Deg};
         }
     }
 
@@ -121,20 +131,26 @@ public:
         const TruthState& s = truth_;
         const double cp = std::cos(s.heading_rad), sp = std::sin(s.heading_rad);
         switch (i) {
-            case 0: return (s.lat_rad + north_.p / (wgs84::meridian_radius_m(s.lat_rad) + s.height_m)) * kRad2Deg;
+            case 0:
+                return (s.lat_rad + north_.p / (wgs84::meridian_radius_m(s.lat_rad) + s.height_m)) * kRad2Deg;
             case 1:
-                return (s.lon_rad +
-                        east_.p / ((wgs84::prime_vertical_radius_m(s.lat_rad) + s.height_m) * std::cos(s.lat_rad))) *
+                return (s.lon_rad + east_.p / ((wgs84::prime_vertical_radius_m(s.lat_rad) + s.height_m) *
+                                               std::cos(s.lat_rad))) *
                        kRad2Deg;
-            case 2: return s.v_north_mps + north_.v;
-            case 3: return s.v_east_mps + east_.v;
-            case 4: return wgs84::wrap_360((s.heading_rad + psi_) * kRad2Deg);
-            case 5: return (s.pitch_rad + north_.phi * cp + east_.phi * sp) * kRad2Deg;
-            default: return (s.roll_rad - north_.phi * sp + east_.phi * cp) * kRad2Deg;
+            case 2:
+                return s.v_north_mps + north_.v;
+            case 3:
+                return s.v_east_mps + east_.v;
+            case 4:
+                return wgs84::wrap_360((s.heading_rad + psi_) * kRad2Deg);
+            case 5:
+                return (s.pitch_rad + north_.phi * cp + east_.phi * sp) * kRad2Deg;
+            default:
+                return (s.roll_rad - north_.phi * sp + east_.phi * cp) * kRad2Deg;
         }
     }
 
-private:
+  private:
     static double sq(double x) { return x * x; }
     // Exact solution of v' = ua - g phi, phi' = v/R + ug, p' = v over dt for inputs held constant.
     void advance(SchulerChannel& ch, double ua, double r, double g, double dt) const {
@@ -159,7 +175,7 @@ private:
 };
 
 class SimplifiedIns final : public ChannelSensor {
-public:
+  public:
     SimplifiedIns(const Params& p, std::uint64_t seed) {
         const double interval = param(p, "interval_s");
         auto constant = [&](double sigma) {
@@ -172,15 +188,18 @@ public:
         position_sigma_ = param(p, "position_sigma_m");
         add_output("latitude_deg", "deg", Channel(constant(1.0), none, Wrap::none, mix_seed(seed, 1)));
         add_output("longitude_deg", "deg", Channel(constant(1.0), none, Wrap::none, mix_seed(seed, 2)));
-        add_output("heading_deg", "deg", Channel(constant(param(p, "heading_sigma_deg")), none, Wrap::deg360, mix_seed(seed, 3)));
-        add_output("pitch_deg", "deg", Channel(constant(param(p, "pitch_sigma_deg")), none, Wrap::none, mix_seed(seed, 4)));
-        add_output("roll_deg", "deg", Channel(constant(param(p, "roll_sigma_deg")), none, Wrap::none, mix_seed(seed, 5)));
+        add_output("heading_deg", "deg",
+                   Channel(constant(param(p, "heading_sigma_deg")), none, Wrap::deg360, mix_seed(seed, 3)));
+        add_output("pitch_deg", "deg",
+                   Channel(constant(param(p, "pitch_sigma_deg")), none, Wrap::none, mix_seed(seed, 4)));
+        add_output("roll_deg", "deg",
+                   Channel(constant(param(p, "roll_sigma_deg")), none, Wrap::none, mix_seed(seed, 5)));
     }
     void step(const TruthState& s, double dt_s) override {
         // Position channels carry a unit constant scaled to metres -> degrees at the current latitude.
         m_deg_ = position_sigma_ / (wgs84::meridian_radius_m(s.lat_rad) + s.height_m) * kRad2Deg;
-        e_deg_ = position_sigma_ / ((wgs84::prime_vertical_radius_m(s.lat_rad) + s.height_m) * std::cos(s.lat_rad)) *
-                 kRad2Deg;
+        e_deg_ = position_sigma_ /
+                 ((wgs84::prime_vertical_radius_m(s.lat_rad) + s.height_m) * std::cos(s.lat_rad)) * kRad2Deg;
         lat_deg_ = s.lat_rad * kRad2Deg;
         lon_deg_ = s.lon_rad * kRad2Deg;
         channels_[0].step(0.0, dt_s);
@@ -200,7 +219,7 @@ public:
         return channels_[i].realisation();
     }
 
-private:
+  private:
     double position_sigma_ = 0.0, m_deg_ = 0.0, e_deg_ = 0.0, lat_deg_ = 0.0, lon_deg_ = 0.0;
 };
 
@@ -213,9 +232,10 @@ std::unique_ptr<SensorModel> make_ins(const Params& p, std::uint64_t seed) {
 
 namespace detail {
 const SensorTypeInfo& ins_type() {
-    static const SensorTypeInfo info{
-        "ins", "inertial navigation system (3.1): full Schuler-loop error model or the simplified constant-error model",
-        kInsParams, make_ins};
+    static const SensorTypeInfo info{"ins",
+                                     "inertial navigation system (3.1): full Schuler-loop error model or the "
+                                     "simplified constant-error model",
+                                     kInsParams, make_ins};
     return info;
 }
 }  // namespace detail

@@ -92,7 +92,7 @@ ChannelDynamics lag(double t) {
 }
 
 class Doppler final : public ChannelSensor {
-public:
+  public:
     Doppler(const Params& p, std::uint64_t seed) : max_roll_rad_(param(p, "max_roll_deg") * kDeg) {
         auto with_interval = [&](ChannelErrors e) {
             e.bias_interval_s = param(p, "bias_interval_s");
@@ -102,8 +102,8 @@ public:
                    Channel(with_interval(channel_errors(p, "ground_speed_", "_mps")),
                            lag(param(p, "ground_speed_time_constant_s")), Wrap::none, mix_seed(seed, 1)));
         add_output("drift_angle_deg", "deg",
-                   Channel(with_interval(channel_errors(p, "drift_", "_deg")), lag(param(p, "drift_time_constant_s")),
-                           Wrap::deg180, mix_seed(seed, 2)));
+                   Channel(with_interval(channel_errors(p, "drift_", "_deg")),
+                           lag(param(p, "drift_time_constant_s")), Wrap::deg180, mix_seed(seed, 2)));
         const ChannelErrors v = with_interval(channel_errors(p, "velocity_", "_mps"));
         const double tv = param(p, "velocity_time_constant_s");
         add_output("velocity_x_mps", "m/s", Channel(v, lag(tv), Wrap::none, mix_seed(seed, 3)));
@@ -122,14 +122,15 @@ public:
         for (auto& a : available_) a = ok;
     }
 
-private:
+  private:
     double max_roll_rad_;
 };
 
 class ShortRangeNav final : public ChannelSensor {
-public:
+  public:
     ShortRangeNav(const Params& p, std::uint64_t seed)
-        : beacon_({param(p, "beacon_lat_deg") * kDeg, param(p, "beacon_lon_deg") * kDeg, param(p, "beacon_height_m")}),
+        : beacon_({param(p, "beacon_lat_deg") * kDeg, param(p, "beacon_lon_deg") * kDeg,
+                   param(p, "beacon_height_m")}),
           max_range_m_(param(p, "max_range_m")) {
         const auto d = lag_or_pulse(param(p, "time_constant_s"), param(p, "pulse_rate_hz"));
         auto errors = [&](std::string_view prefix, std::string_view unit) {
@@ -138,23 +139,25 @@ public:
             return e;
         };
         add_output("range_m", "m", Channel(errors("range_", "_m"), d, Wrap::none, mix_seed(seed, 1)));
-        add_output("azimuth_deg", "deg", Channel(errors("azimuth_", "_deg"), d, Wrap::deg360, mix_seed(seed, 2)));
+        add_output("azimuth_deg", "deg",
+                   Channel(errors("azimuth_", "_deg"), d, Wrap::deg360, mix_seed(seed, 2)));
     }
     void step(const TruthState& s, double dt_s) override {
         const auto los = detail::sight_from(beacon_, s);
         channels_[0].step(los.range_m, dt_s);
         channels_[1].step(los.azimuth_rad() * kRad2Deg, dt_s);
-        const bool ok = los.range_m <= std::min(max_range_m_, detail::radio_horizon_m(s.height_above_terrain_m, 10.0));
+        const bool ok =
+            los.range_m <= std::min(max_range_m_, detail::radio_horizon_m(s.height_above_terrain_m, 10.0));
         available_[0] = available_[1] = ok;
     }
 
-private:
+  private:
     detail::Site beacon_;
     double max_range_m_;
 };
 
 class HyperbolicNav final : public ChannelSensor {
-public:
+  public:
     HyperbolicNav(const Params& p, std::uint64_t seed)
         : lat1_(param(p, "station1_lat_deg") * kDeg),
           lon1_(param(p, "station1_lon_deg") * kDeg),
@@ -174,12 +177,12 @@ public:
         available_[0] = d1 <= max_range_m_ && d2 <= max_range_m_;
     }
 
-private:
+  private:
     double lat1_, lon1_, lat2_, lon2_, max_range_m_;
 };
 
 class Radar final : public ChannelSensor {
-public:
+  public:
     Radar(const Params& p, std::uint64_t seed)
         : landmark_({param(p, "landmark_lat_deg") * kDeg, param(p, "landmark_lon_deg") * kDeg,
                      param(p, "landmark_height_m")}),
@@ -191,23 +194,25 @@ public:
             return e;
         };
         add_output("range_m", "m", Channel(errors("range_", "_m"), d, Wrap::none, mix_seed(seed, 1)));
-        add_output("azimuth_deg", "deg", Channel(errors("azimuth_", "_deg"), d, Wrap::deg180, mix_seed(seed, 2)));
+        add_output("azimuth_deg", "deg",
+                   Channel(errors("azimuth_", "_deg"), d, Wrap::deg180, mix_seed(seed, 2)));
     }
     void step(const TruthState& s, double dt_s) override {
         const auto los = detail::sight_to(s, landmark_.ecef);
         channels_[0].step(los.range_m, dt_s);
         channels_[1].step(wgs84::wrap_pi(los.azimuth_rad() - s.heading_rad) * kRad2Deg, dt_s);
-        const bool ok = los.range_m <= std::min(max_range_m_, detail::radio_horizon_m(s.height_above_terrain_m, 0.0));
+        const bool ok =
+            los.range_m <= std::min(max_range_m_, detail::radio_horizon_m(s.height_above_terrain_m, 0.0));
         available_[0] = available_[1] = ok;
     }
 
-private:
+  private:
     detail::Site landmark_;
     double max_range_m_;
 };
 
 class InterAircraft final : public ChannelSensor {
-public:
+  public:
     InterAircraft(const Params& p, std::uint64_t seed) : max_range_m_(param(p, "max_range_m")) {
         const auto d = lag_or_pulse(param(p, "time_constant_s"), param(p, "pulse_rate_hz"));
         auto errors = [&](std::string_view prefix, std::string_view unit) {
@@ -218,20 +223,22 @@ public:
         add_output("slant_range_m", "m", Channel(errors("range_", "_m"), d, Wrap::none, mix_seed(seed, 1)));
         add_output("sight_course_angle_deg", "deg",
                    Channel(errors("angle_", "_deg"), d, Wrap::deg180, mix_seed(seed, 2)));
-        add_output("sight_elevation_deg", "deg", Channel(errors("angle_", "_deg"), d, Wrap::none, mix_seed(seed, 3)));
+        add_output("sight_elevation_deg", "deg",
+                   Channel(errors("angle_", "_deg"), d, Wrap::none, mix_seed(seed, 3)));
     }
     void step(const TruthState& s, double dt_s) override {
-        const auto los =
-            detail::sight_to(s, wgs84::ecef_from_geodetic({s.other_lat_rad, s.other_lon_rad, s.other_height_m}));
+        const auto los = detail::sight_to(
+            s, wgs84::ecef_from_geodetic({s.other_lat_rad, s.other_lon_rad, s.other_height_m}));
         channels_[0].step(los.range_m, dt_s);
         channels_[1].step(wgs84::wrap_pi(los.azimuth_rad() - s.heading_rad) * kRad2Deg, dt_s);
         channels_[2].step(los.elevation_rad() * kRad2Deg, dt_s);
-        const bool ok = los.range_m <= std::min(max_range_m_, detail::radio_horizon_m(s.height_above_terrain_m,
-                                                                                      s.other_height_m));
+        const bool ok =
+            los.range_m <=
+            std::min(max_range_m_, detail::radio_horizon_m(s.height_above_terrain_m, s.other_height_m));
         for (auto& a : available_) a = ok;
     }
 
-private:
+  private:
     double max_range_m_;
 };
 
@@ -245,13 +252,15 @@ std::unique_ptr<SensorModel> make(const Params& p, std::uint64_t seed) {
 namespace detail {
 const SensorTypeInfo& doppler_type() {
     static const SensorTypeInfo info{
-        "doppler", "Doppler ground-speed and drift-angle meter (3.4): first-order channels, slow errors + noise",
+        "doppler",
+        "Doppler ground-speed and drift-angle meter (3.4): first-order channels, slow errors + noise",
         kDopplerParams, make<Doppler>};
     return info;
 }
 const SensorTypeInfo& short_range_nav_type() {
     static const SensorTypeInfo info{
-        "short_range_nav", "short-range radio navigation (3.5): range and azimuth from a beacon, smoothed or per pulse",
+        "short_range_nav",
+        "short-range radio navigation (3.5): range and azimuth from a beacon, smoothed or per pulse",
         kShortRangeParams, make<ShortRangeNav>};
     return info;
 }

@@ -17,9 +17,18 @@ std::size_t SensorModel::output_index(std::string_view name) const {
 std::span<const SensorTypeInfo> sensor_types() {
     using namespace detail;
     static const std::array kTypes{
-        ins_type(),           heading_type(),      air_data_type(),         doppler_type(),
-        short_range_nav_type(), hyperbolic_nav_type(), radar_type(),      inter_aircraft_type(),
-        astro_compass_type(), astro_orientator_type(), gnss_type(),       baro_altimeter_type(),
+        ins_type(),
+        heading_type(),
+        air_data_type(),
+        doppler_type(),
+        short_range_nav_type(),
+        hyperbolic_nav_type(),
+        radar_type(),
+        inter_aircraft_type(),
+        astro_compass_type(),
+        astro_orientator_type(),
+        gnss_type(),
+        baro_altimeter_type(),
         radio_altimeter_type(),
     };
     return kTypes;
@@ -39,8 +48,8 @@ Params resolve_params(const SensorTypeInfo& info, const Params& params) {
         if (it == out.end()) {
             std::string known;
             for (const auto& p : info.params) known += (known.empty() ? "" : ", ") + std::string(p.name);
-            throw std::invalid_argument("unknown parameter '" + name + "' for sensor type '" + std::string(info.type) +
-                                        "' (known: " + known + ")");
+            throw std::invalid_argument("unknown parameter '" + name + "' for sensor type '" +
+                                        std::string(info.type) + "' (known: " + known + ")");
         }
         it->second = value;
     }
@@ -52,7 +61,8 @@ std::unique_ptr<SensorModel> make_sensor(std::string_view type, const Params& pa
     if (!info) {
         std::string known;
         for (const auto& t : sensor_types()) known += (known.empty() ? "" : ", ") + std::string(t.type);
-        throw std::invalid_argument("unknown sensor type '" + std::string(type) + "' (one of: " + known + ")");
+        throw std::invalid_argument("unknown sensor type '" + std::string(type) + "' (one of: " + known +
+                                    ")");
     }
     return info->make(resolve_params(*info, params), seed);
 }

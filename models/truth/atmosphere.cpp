@@ -9,7 +9,7 @@ constexpr double kLapse0 = -0.0065;  // K/m, 0..11 km
 constexpr double kH11 = 11000.0;
 constexpr double kT11 = 216.65;
 constexpr double kH20 = 20000.0;
-constexpr double kLapse20 = 0.001;  // K/m, 20..32 km
+constexpr double kLapse20 = 0.001;                            // K/m, 20..32 km
 constexpr double kExp0 = -kG0_mps2 / (kLapse0 * kR_jpkgk);    // 5.25588
 constexpr double kExp20 = -kG0_mps2 / (kLapse20 * kR_jpkgk);  // -34.1632
 const double kP11 = kP0_pa * std::pow(kT11 / kT0_k, kExp0);
@@ -34,9 +34,15 @@ double pressure_altitude_m(double p) {
     return kH20 + kT11 / kLapse20 * (std::pow(p / kP20, 1.0 / kExp20) - 1.0);
 }
 
-double speed_of_sound_mps(double t) { return std::sqrt(kGamma * kR_jpkgk * t); }
-double density_kgpm3(double p, double t) { return p / (kR_jpkgk * t); }
-double geopotential_m(double z) { return 6356766.0 * z / (6356766.0 + z); }
+double speed_of_sound_mps(double t) {
+    return std::sqrt(kGamma * kR_jpkgk * t);
+}
+double density_kgpm3(double p, double t) {
+    return p / (kR_jpkgk * t);
+}
+double geopotential_m(double z) {
+    return 6356766.0 * z / (6356766.0 + z);
+}
 
 double impact_pressure_from_cas_pa(double cas) {
     const double r = cas / kA0_mps;

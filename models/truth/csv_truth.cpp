@@ -14,20 +14,50 @@ namespace {
 using wgs84::kDeg;
 
 enum Column {
-    kTime, kLat, kLon, kHeight, kVn, kVe, kVd, kHeading, kPitch, kRoll, kWindN, kWindE, kTerrain, kVariation,
-    kOtherLat, kOtherLon, kOtherHeight, kColumns
+    kTime,
+    kLat,
+    kLon,
+    kHeight,
+    kVn,
+    kVe,
+    kVd,
+    kHeading,
+    kPitch,
+    kRoll,
+    kWindN,
+    kWindE,
+    kTerrain,
+    kVariation,
+    kOtherLat,
+    kOtherLon,
+    kOtherHeight,
+    kColumns
 };
-constexpr std::string_view kNames[kColumns] = {
-    "t_s", "latitude_deg", "longitude_deg", "height_m", "velocity_north_mps", "velocity_east_mps",
-    "velocity_down_mps", "heading_deg", "pitch_deg", "roll_deg", "wind_north_mps", "wind_east_mps",
-    "terrain_height_m", "magnetic_variation_deg", "other_latitude_deg", "other_longitude_deg", "other_height_m"};
+constexpr std::string_view kNames[kColumns] = {"t_s",
+                                               "latitude_deg",
+                                               "longitude_deg",
+                                               "height_m",
+                                               "velocity_north_mps",
+                                               "velocity_east_mps",
+                                               "velocity_down_mps",
+                                               "heading_deg",
+                                               "pitch_deg",
+                                               "roll_deg",
+                                               "wind_north_mps",
+                                               "wind_east_mps",
+                                               "terrain_height_m",
+                                               "magnetic_variation_deg",
+                                               "other_latitude_deg",
+                                               "other_longitude_deg",
+                                               "other_height_m"};
 
 std::vector<std::string_view> split(std::string_view line) {
     std::vector<std::string_view> out;
     std::size_t start = 0;
     for (;;) {
         const std::size_t comma = line.find(',', start);
-        std::string_view cell = line.substr(start, comma == std::string_view::npos ? line.npos : comma - start);
+        std::string_view cell =
+            line.substr(start, comma == std::string_view::npos ? line.npos : comma - start);
         while (!cell.empty() && (cell.front() == ' ' || cell.front() == '\t')) cell.remove_prefix(1);
         while (!cell.empty() && (cell.back() == ' ' || cell.back() == '\t' || cell.back() == '\r'))
             cell.remove_suffix(1);
@@ -38,7 +68,9 @@ std::vector<std::string_view> split(std::string_view line) {
     return out;
 }
 
-double lerp_angle(double a, double b, double f) { return a + wgs84::wrap_pi(b - a) * f; }
+double lerp_angle(double a, double b, double f) {
+    return a + wgs84::wrap_pi(b - a) * f;
+}
 }  // namespace
 
 CsvTruth CsvTruth::from_file(const std::string& path, AtmosphereConditions atmosphere, double start_utc_s) {
@@ -47,11 +79,14 @@ CsvTruth CsvTruth::from_file(const std::string& path, AtmosphereConditions atmos
     return CsvTruth(in, path, atmosphere, start_utc_s);
 }
 
-CsvTruth::CsvTruth(std::istream& in, const std::string& name, AtmosphereConditions atmosphere, double start_utc_s)
+CsvTruth::CsvTruth(std::istream& in, const std::string& name, AtmosphereConditions atmosphere,
+                   double start_utc_s)
     : atmosphere_(atmosphere) {
     std::string line;
     int line_no = 0;
-    auto fail = [&](const std::string& msg) { throw std::runtime_error(name + ":" + std::to_string(line_no) + ": " + msg); };
+    auto fail = [&](const std::string& msg) {
+        throw std::runtime_error(name + ":" + std::to_string(line_no) + ": " + msg);
+    };
     while (std::getline(in, line)) {
         ++line_no;
         if (!line.empty() && line[0] != '#') break;
@@ -123,12 +158,14 @@ void CsvTruth::derive_missing(bool have_velocity, bool have_heading) {
         const double dt = rb.t_s - ra.t_s;
         TruthState& r = rows_[i];
         if (!have_velocity) {
-            const auto d = wgs84::ned_between({ra.lat_rad, ra.lon_rad, ra.height_m}, {rb.lat_rad, rb.lon_rad, rb.height_m});
+            const auto d = wgs84::ned_between({ra.lat_rad, ra.lon_rad, ra.height_m},
+                                              {rb.lat_rad, rb.lon_rad, rb.height_m});
             r.v_north_mps = d[0] / dt;
             r.v_east_mps = d[1] / dt;
             r.v_down_mps = d[2] / dt;
         }
-        if (!have_heading) r.heading_rad = std::atan2(r.v_east_mps - r.wind_east_mps, r.v_north_mps - r.wind_north_mps);
+        if (!have_heading)
+            r.heading_rad = std::atan2(r.v_east_mps - r.wind_east_mps, r.v_north_mps - r.wind_north_mps);
         r.heading_rad = wgs84::wrap_two_pi(r.heading_rad);
     }
     for (std::size_t i = 0; i < n; ++i) {

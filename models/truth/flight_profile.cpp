@@ -14,22 +14,37 @@ constexpr double kG = 9.80665;
 constexpr double kNodeStep_s = 1.0;
 
 // Quintic smoothstep S(x) = 10x^3 - 15x^4 + 6x^5, its derivative and its integral from 0.
-double s5(double x) { return x * x * x * (10.0 + x * (-15.0 + 6.0 * x)); }
-double s5_rate(double x) { return 30.0 * x * x * (1.0 - x) * (1.0 - x); }
-double s5_integral(double x) { return x * x * x * x * (2.5 + x * (-3.0 + x)); }
+double s5(double x) {
+    return x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
+}
+double s5_rate(double x) {
+    return 30.0 * x * x * (1.0 - x) * (1.0 - x);
+}
+double s5_integral(double x) {
+    return x * x * x * x * (2.5 + x * (-3.0 + x));
+}
 
-bool on_ground(SegmentKind k) { return k == SegmentKind::taxi || k == SegmentKind::takeoff_roll; }
+bool on_ground(SegmentKind k) {
+    return k == SegmentKind::taxi || k == SegmentKind::takeoff_roll;
+}
 }  // namespace
 
 std::string_view to_string(SegmentKind kind) {
     switch (kind) {
-        case SegmentKind::taxi: return "taxi";
-        case SegmentKind::takeoff_roll: return "takeoff_roll";
-        case SegmentKind::climb: return "climb";
-        case SegmentKind::level_turn: return "level_turn";
-        case SegmentKind::cruise: return "cruise";
-        case SegmentKind::descent: return "descent";
-        case SegmentKind::approach: return "approach";
+        case SegmentKind::taxi:
+            return "taxi";
+        case SegmentKind::takeoff_roll:
+            return "takeoff_roll";
+        case SegmentKind::climb:
+            return "climb";
+        case SegmentKind::level_turn:
+            return "level_turn";
+        case SegmentKind::cruise:
+            return "cruise";
+        case SegmentKind::descent:
+            return "descent";
+        case SegmentKind::approach:
+            return "approach";
     }
     return "?";
 }
@@ -68,7 +83,9 @@ std::vector<Segment> FlightProfile::demo_segments() {
     };
 }
 
-FlightProfile FlightProfile::demo() { return FlightProfile(ProfileSettings{}, demo_segments()); }
+FlightProfile FlightProfile::demo() {
+    return FlightProfile(ProfileSettings{}, demo_segments());
+}
 
 void FlightProfile::build_channel(Channel& c, double initial, double (*pick)(const Segment&)) {
     double value = initial;
@@ -170,22 +187,25 @@ void FlightProfile::ground_velocity(const Kinematics& k, double& v_n, double& v_
 
 // Simpson's rule on the velocity over [t0, t1] (<= 1 s) from a node whose velocity is known; radii from the
 // start of the interval. Returns the node at t1 with its velocity.
-FlightProfile::Node FlightProfile::advance(const Node& from, double t0, double t1, const Kinematics& end) const {
+FlightProfile::Node FlightProfile::advance(const Node& from, double t0, double t1,
+                                           const Kinematics& end) const {
     double nm, em, n1, e1;
     ground_velocity(kinematics(0.5 * (t0 + t1)), nm, em);
     ground_velocity(end, n1, e1);
     const double dt = t1 - t0;
     const double dn = dt / 6.0 * (from.v_n + 4.0 * nm + n1);
     const double de = dt / 6.0 * (from.v_e + 4.0 * em + e1);
-    const Node next{from.lat_rad + dn / from.north_radius, from.lon_rad + de / from.east_radius, n1, e1, end.h, 0, 0};
+    const Node next{
+        from.lat_rad + dn / from.north_radius, from.lon_rad + de / from.east_radius, n1, e1, end.h, 0, 0};
     return next;
 }
 
 void FlightProfile::fill_motion(const Kinematics& k, TruthState& s) const {
     const double above = std::max(0.0, k.h - settings_.field_elevation_m);
     const double w = k.air * (settings_.wind_speed_mps + settings_.wind_shear_mps_per_km * above / 1e3);
-    const double w_dot = k.air_dot * (settings_.wind_speed_mps + settings_.wind_shear_mps_per_km * above / 1e3) +
-                         k.air * settings_.wind_shear_mps_per_km * (above > 0.0 ? k.vs : 0.0) / 1e3;
+    const double w_dot =
+        k.air_dot * (settings_.wind_speed_mps + settings_.wind_shear_mps_per_km * above / 1e3) +
+        k.air * settings_.wind_shear_mps_per_km * (above > 0.0 ? k.vs : 0.0) / 1e3;
     const double cp = std::cos(k.psi), sp = std::sin(k.psi);
     s.v_north_mps = k.v * cp + w * wind_n_;
     s.v_east_mps = k.v * sp + w * wind_e_;
@@ -196,7 +216,8 @@ void FlightProfile::fill_motion(const Kinematics& k, TruthState& s) const {
     s.wind_north_mps = w * wind_n_;
     s.wind_east_mps = w * wind_e_;
 
-    // Attitude: pitch = flight-path angle + angle of attack (~1/V^2), roll of a coordinated turn; analytic rates.
+    // Attitude: pitch = flight-path angle + angle of attack (~1/V^2), roll of a coordinated turn; analytic
+    // rates.
     const double v_safe = std::max(k.v, 1.0), v_safe_dot = k.v > 1.0 ? k.v_dot : 0.0;
     const double r = settings_.reference_aoa_speed_mps / v_safe;
     const double aoa_free = settings_.reference_aoa_deg * r * r * kDeg;

@@ -1,8 +1,8 @@
 #pragma once
-// A flight-profile generator: segments (taxi, take-off roll, climb, level turn, cruise, descent, approach) that
-// command speed, vertical speed and turn rate, blended smoothly (quintic, so accelerations are continuous).
-// Heading and height are integrated analytically; position is integrated on 1 s nodes (Simpson) and between
-// them. Also generates the terrain under the aircraft and a second aircraft on a straight track.
+// A flight-profile generator: segments (taxi, take-off roll, climb, level turn, cruise, descent, approach)
+// that command speed, vertical speed and turn rate, blended smoothly (quintic, so accelerations are
+// continuous). Heading and height are integrated analytically; position is integrated on 1 s nodes (Simpson)
+// and between them. Also generates the terrain under the aircraft and a second aircraft on a straight track.
 #include <string_view>
 #include <vector>
 
@@ -41,7 +41,7 @@ struct ProfileSettings {
     double qnh_pa = 101325.0;
     double isa_deviation_k = 0.0;
     double magnetic_variation_deg = 8.0;
-    double terrain_amplitude_m = 60.0;    // hills fade in from 2 km to 6 km from the start
+    double terrain_amplitude_m = 60.0;  // hills fade in from 2 km to 6 km from the start
     double terrain_wavelength_m = 9000.0;
     double reference_aoa_deg = 3.0;  // angle of attack at the reference speed; scales with 1/V^2
     double reference_aoa_speed_mps = 150.0;
@@ -54,7 +54,7 @@ struct ProfileSettings {
 };
 
 class FlightProfile final : public TruthSource {
-public:
+  public:
     FlightProfile(ProfileSettings settings, std::vector<Segment> segments);
     // The built-in demo: taxi, take-off, climb, two turns, cruise, descent, approach (~10.5 min airborne).
     static FlightProfile demo();
@@ -66,7 +66,7 @@ public:
     const std::vector<Segment>& segments() const { return segments_; }
     double terrain_height_m(double lat_rad, double lon_rad) const;
 
-private:
+  private:
     struct Channel {  // one commanded quantity blended across segments
         std::vector<double> start_value;
         std::vector<double> target;
@@ -100,7 +100,7 @@ private:
     double wind_n_ = 0.0, wind_e_ = 0.0, other_v_n_ = 0.0, other_v_e_ = 0.0;
     wgs84::Geodetic origin_;
     double north_scale_ = 1.0, east_scale_ = 1.0;  // metres per radian at the start point
-    std::vector<Node> nodes_;  // at integer seconds
+    std::vector<Node> nodes_;                      // at integer seconds
 };
 
 }  // namespace hilgate::models

@@ -10,13 +10,17 @@ namespace hilgate::models {
 
 void complete_truth(TruthState& s, const AtmosphereConditions& atm) {
     using namespace wgs84;
-    const double msl_pressure_altitude = atm.qnh_pa == isa::kP0_pa ? 0.0 : isa::pressure_altitude_m(atm.qnh_pa);
-    const double sl = std::sin(s.lat_rad), cl = std::cos(s.lat_rad), so = std::sin(s.lon_rad), co = std::cos(s.lon_rad);
+    const double msl_pressure_altitude =
+        atm.qnh_pa == isa::kP0_pa ? 0.0 : isa::pressure_altitude_m(atm.qnh_pa);
+    const double sl = std::sin(s.lat_rad), cl = std::cos(s.lat_rad), so = std::sin(s.lon_rad),
+                 co = std::cos(s.lon_rad);
     const double n = prime_vertical_radius_from_sin_m(sl);
-    s.ecef_m = {(n + s.height_m) * cl * co, (n + s.height_m) * cl * so, (n * (1.0 - kEccentricity2) + s.height_m) * sl};
+    s.ecef_m = {(n + s.height_m) * cl * co, (n + s.height_m) * cl * so,
+                (n * (1.0 - kEccentricity2) + s.height_m) * sl};
     s.ecef_to_ned = {-sl * co, -sl * so, cl, -so, co, 0.0, -cl * co, -cl * so, -sl};
     const double geopotential = isa::geopotential_m(s.height_m);
-    s.pressure_altitude_m = msl_pressure_altitude + geopotential * isa::kT0_k / (isa::kT0_k + atm.isa_deviation_k);
+    s.pressure_altitude_m =
+        msl_pressure_altitude + geopotential * isa::kT0_k / (isa::kT0_k + atm.isa_deviation_k);
     s.static_pressure_pa = isa::pressure_pa(s.pressure_altitude_m);
     s.static_temperature_k = isa::temperature_k(s.pressure_altitude_m) + atm.isa_deviation_k;
     s.height_above_terrain_m = s.height_m - s.terrain_height_m;
@@ -26,10 +30,12 @@ void complete_truth(TruthState& s, const AtmosphereConditions& atm) {
     s.tas_mps = std::sqrt(air_n * air_n + air_e * air_e + s.v_down_mps * s.v_down_mps);
     const double a = isa::speed_of_sound_mps(s.static_temperature_k);
     s.mach = s.tas_mps / a;
-    s.cas_mps = isa::cas_from_impact_pressure_mps(isa::impact_pressure_from_mach_pa(s.mach, s.static_pressure_pa));
+    s.cas_mps =
+        isa::cas_from_impact_pressure_mps(isa::impact_pressure_from_mach_pa(s.mach, s.static_pressure_pa));
     s.ground_speed_mps = std::sqrt(s.v_north_mps * s.v_north_mps + s.v_east_mps * s.v_east_mps);
     s.vertical_speed_mps = -s.v_down_mps;
-    s.track_rad = s.ground_speed_mps > 1e-6 ? wrap_two_pi(std::atan2(s.v_east_mps, s.v_north_mps)) : s.heading_rad;
+    s.track_rad =
+        s.ground_speed_mps > 1e-6 ? wrap_two_pi(std::atan2(s.v_east_mps, s.v_north_mps)) : s.heading_rad;
     s.drift_angle_rad = wrap_pi(s.track_rad - s.heading_rad);
     s.magnetic_heading_rad = wrap_two_pi(s.heading_rad - s.magnetic_variation_rad);
 
@@ -39,8 +45,15 @@ void complete_truth(TruthState& s, const AtmosphereConditions& atm) {
     const double cp = std::cos(s.heading_rad), sp = std::sin(s.heading_rad);
     const double ct = std::cos(s.pitch_rad), st = std::sin(s.pitch_rad);
     const double cr = std::cos(s.roll_rad), sr = std::sin(s.roll_rad);
-    s.ned_to_body = {ct * cp, ct * sp, -st, sr * st * cp - cr * sp, sr * st * sp + cr * cp, sr * ct,
-                     cr * st * cp + sr * sp, cr * st * sp - sr * cp, cr * ct};
+    s.ned_to_body = {ct * cp,
+                     ct * sp,
+                     -st,
+                     sr * st * cp - cr * sp,
+                     sr * st * sp + cr * cp,
+                     sr * ct,
+                     cr * st * cp + sr * sp,
+                     cr * st * sp - sr * cp,
+                     cr * ct};
     const auto& b = s.ned_to_body;
     s.roll_rate_radps = s.roll_angle_rate_radps - s.heading_rate_radps * st;
     s.pitch_rate_radps = s.pitch_angle_rate_radps * cr + s.heading_rate_radps * ct * sr;
@@ -92,7 +105,9 @@ const std::array kQuantities{
 // clang-format on
 }  // namespace
 
-std::span<const TruthQuantity> truth_quantities() { return kQuantities; }
+std::span<const TruthQuantity> truth_quantities() {
+    return kQuantities;
+}
 
 std::optional<double> truth_value(const TruthState& s, std::string_view name) {
     for (const auto& q : kQuantities)

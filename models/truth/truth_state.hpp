@@ -23,15 +23,15 @@ struct TruthState {
     double a_east_mps2 = 0.0;
     double a_down_mps2 = 0.0;
 
-    double heading_rad = 0.0;  // true heading psi
-    double pitch_rad = 0.0;    // theta
-    double roll_rad = 0.0;     // gamma, right wing down positive
+    double heading_rad = 0.0;         // true heading psi
+    double pitch_rad = 0.0;           // theta
+    double roll_rad = 0.0;            // gamma, right wing down positive
     double heading_rate_radps = 0.0;  // Euler angle rates (set by the source) ...
     double pitch_angle_rate_radps = 0.0;
     double roll_angle_rate_radps = 0.0;
-    double roll_rate_radps = 0.0;   // ... and the body rates derived from them: body p
-    double pitch_rate_radps = 0.0;  // body q
-    double yaw_rate_radps = 0.0;    // body r
+    double roll_rate_radps = 0.0;        // ... and the body rates derived from them: body p
+    double pitch_rate_radps = 0.0;       // body q
+    double yaw_rate_radps = 0.0;         // body r
     double specific_force_x_mps2 = 0.0;  // body axes: x forward, y right, z down
     double specific_force_y_mps2 = 0.0;
     double specific_force_z_mps2 = 0.0;
@@ -54,7 +54,8 @@ struct TruthState {
     double magnetic_variation_rad = 0.0;  // east positive: magnetic heading = true - variation
     double magnetic_heading_rad = 0.0;
 
-    // Derived once per state for the line-of-sight models: ECEF position and the ECEF -> NED rotation (row major).
+    // Derived once per state for the line-of-sight models: ECEF position and the ECEF -> NED rotation (row
+    // major).
     std::array<double, 3> ecef_m{};
     std::array<double, 9> ecef_to_ned{};
     std::array<double, 9> ned_to_body{};  // attitude rotation (body x forward, y right, z down), row major
@@ -89,10 +90,10 @@ std::span<const TruthQuantity> truth_quantities();
 std::optional<double> truth_value(const TruthState& s, std::string_view name);
 
 // A source of truth. `at(t_s)` returns the state at time t_s (seconds from the source's start); calls with
-// non-decreasing t are the fast path, any t >= 0 is allowed. Past `duration_s()` a profile levels off and flies
-// straight on at its last speed; a CSV source holds its last row.
+// non-decreasing t are the fast path, any t >= 0 is allowed. Past `duration_s()` a profile levels off and
+// flies straight on at its last speed; a CSV source holds its last row.
 class TruthSource {
-public:
+  public:
     virtual ~TruthSource() = default;
     virtual TruthState at(double t_s) = 0;
     virtual double duration_s() const = 0;

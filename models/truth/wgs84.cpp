@@ -5,8 +5,12 @@
 
 namespace hilgate::models::wgs84 {
 
-double meridian_radius_m(double lat_rad) { return meridian_radius_from_sin_m(std::sin(lat_rad)); }
-double prime_vertical_radius_m(double lat_rad) { return prime_vertical_radius_from_sin_m(std::sin(lat_rad)); }
+double meridian_radius_m(double lat_rad) {
+    return meridian_radius_from_sin_m(std::sin(lat_rad));
+}
+double prime_vertical_radius_m(double lat_rad) {
+    return prime_vertical_radius_from_sin_m(std::sin(lat_rad));
+}
 double normal_gravity_mps2(double lat_rad, double height_m) {
     return normal_gravity_from_sin_mps2(std::sin(lat_rad), height_m);
 }

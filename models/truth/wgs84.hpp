@@ -1,6 +1,6 @@
 #pragma once
-// WGS-84 geodesy: geodetic <-> ECEF <-> local NED, radii of curvature, normal gravity, great-circle course and
-// distance. Angles in radians, lengths in metres.
+// WGS-84 geodesy: geodetic <-> ECEF <-> local NED, radii of curvature, normal gravity, great-circle course
+// and distance. Angles in radians, lengths in metres.
 #include <array>
 
 namespace hilgate::models::wgs84 {

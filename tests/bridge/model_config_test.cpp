@@ -1,9 +1,9 @@
 // [truth], [[sensor]], [[fault]] parsing: plain structs from TOML, every error at file:line.
 #include <doctest/doctest.h>
 
+#include <toml++/toml.h>
 #include <filesystem>
 #include <string>
-#include <toml++/toml.h>
 
 #include "bridge/config/model_config.hpp"
 #include "bridge/config/toml_reader.hpp"
@@ -26,7 +26,8 @@ std::string error_of(std::string_view text) {
 }  // namespace
 
 TEST_CASE("every example configuration parses and builds") {
-    for (const auto& entry : std::filesystem::directory_iterator(std::string(HILGATE_SOURCE_DIR) + "/examples")) {
+    for (const auto& entry :
+         std::filesystem::directory_iterator(std::string(HILGATE_SOURCE_DIR) + "/examples")) {
         const std::string name = entry.path().filename().string();
         if (!name.starts_with("sim-")) continue;
         INFO(name);
@@ -56,12 +57,16 @@ speed_mps = 100
 )");
     CHECK(cfg.truth.profile.wind_speed_mps == 12.0);
     REQUIRE(cfg.truth.segments.size() == 2);
-    CHECK(cfg.truth.segments[1].duration_s == doctest::Approx(90.0 / (9.80665 * std::tan(30 * M_PI / 180) / 100 * 180 / M_PI)));
-    const auto csv = config::parse_model_config(toml::parse("[truth]\nsource = \"csv\"\nfile = \"f.csv\"\n", std::string_view("/a/b/c.toml")), "/a/b/c.toml");
+    CHECK(cfg.truth.segments[1].duration_s ==
+          doctest::Approx(90.0 / (9.80665 * std::tan(30 * M_PI / 180) / 100 * 180 / M_PI)));
+    const auto csv = config::parse_model_config(
+        toml::parse("[truth]\nsource = \"csv\"\nfile = \"f.csv\"\n", std::string_view("/a/b/c.toml")),
+        "/a/b/c.toml");
     CHECK(csv.truth.file == "/a/b/f.csv");
     CHECK(error_of("[truth]\nwind = 3\n") == "cfg.toml:2: unknown key 'wind' in [truth]");
     CHECK(error_of("[truth]\nsource = \"radar\"\n").starts_with("cfg.toml:2: [truth] source is"));
-    CHECK(error_of("[[truth.segment]]\nkind = \"hover\"\nduration_s = 3\n").starts_with("cfg.toml:2: unknown segment kind 'hover'"));
+    CHECK(error_of("[[truth.segment]]\nkind = \"hover\"\nduration_s = 3\n")
+              .starts_with("cfg.toml:2: unknown segment kind 'hover'"));
 }
 
 TEST_CASE("sensors: parameters as keys, unknown ones at their line, duplicate names, seeds") {
@@ -83,13 +88,17 @@ type = "radio_altimeter"
     CHECK(cfg.sensors[0].seed_given);
     CHECK(config::sensor_seed(cfg.sensors[0], 1) != config::sensor_seed(cfg.sensors[0], 2));
     CHECK(config::sensor_seed(cfg.sensors[1], 1) != config::sensor_seed(cfg.sensors[0], 1));
-    CHECK(error_of("[[sensor]]\nname = \"b\"\ntype = \"baro_altimeter\"\nsigma = 3\n").starts_with(
-        "cfg.toml:4: unknown key 'sigma' for sensor type 'baro_altimeter'"));
-    CHECK(error_of("[[sensor]]\nname = \"b\"\ntype = \"sextant\"\n").starts_with("cfg.toml:3: unknown sensor type 'sextant'"));
-    CHECK(error_of("[[sensor]]\nname = \"Baro\"\ntype = \"baro_altimeter\"\n").starts_with("cfg.toml:2: sensor names are snake_case"));
-    CHECK(error_of("[[sensor]]\nname = \"b\"\ntype = \"baro_altimeter\"\n[[sensor]]\nname = \"b\"\ntype = \"gnss\"\n")
+    CHECK(error_of("[[sensor]]\nname = \"b\"\ntype = \"baro_altimeter\"\nsigma = 3\n")
+              .starts_with("cfg.toml:4: unknown key 'sigma' for sensor type 'baro_altimeter'"));
+    CHECK(error_of("[[sensor]]\nname = \"b\"\ntype = \"sextant\"\n")
+              .starts_with("cfg.toml:3: unknown sensor type 'sextant'"));
+    CHECK(error_of("[[sensor]]\nname = \"Baro\"\ntype = \"baro_altimeter\"\n")
+              .starts_with("cfg.toml:2: sensor names are snake_case"));
+    CHECK(error_of("[[sensor]]\nname = \"b\"\ntype = \"baro_altimeter\"\n[[sensor]]\nname = \"b\"\ntype = "
+                   "\"gnss\"\n")
               .find("already defined at cfg.toml:1") != std::string::npos);
-    CHECK(error_of("[[sensor]]\nname = \"b\"\ntype = \"baro_altimeter\"\nsigma_h0_m = \"x\"\n") == "cfg.toml:4: 'sigma_h0_m' is a number");
+    CHECK(error_of("[[sensor]]\nname = \"b\"\ntype = \"baro_altimeter\"\nsigma_h0_m = \"x\"\n") ==
+          "cfg.toml:4: 'sigma_h0_m' is a number");
 }
 
 TEST_CASE("faults: value faults with schedules and triggers, bus faults, errors at their line") {
@@ -139,13 +148,21 @@ times_s = [3, 1]
     const std::string sensor = "[[sensor]]\nname = \"baro\"\ntype = \"baro_altimeter\"\n";
     CHECK(error_of(sensor + "[[fault]]\ntarget = \"baro.height\"\ntype = \"bias\"\nvalue = 1\n")
               .starts_with("cfg.toml:5: sensor 'baro' has no output 'height' (altitude_m)"));
-    CHECK(error_of(sensor + "[[fault]]\ntarget = \"baro.altitude_m\"\ntype = \"bias\"\n").starts_with("cfg.toml:4: a 'bias' fault needs 'value'"));
-    CHECK(error_of(sensor + "[[fault]]\ntarget = \"baro.altitude_m\"\ntype = \"bias\"\nvalue = 1\nwhen = \"height ~ 3\"\n")
+    CHECK(error_of(sensor + "[[fault]]\ntarget = \"baro.altitude_m\"\ntype = \"bias\"\n")
+              .starts_with("cfg.toml:4: a 'bias' fault needs 'value'"));
+    CHECK(error_of(
+              sensor +
+              "[[fault]]\ntarget = \"baro.altitude_m\"\ntype = \"bias\"\nvalue = 1\nwhen = \"height ~ 3\"\n")
               .starts_with("cfg.toml:8: a condition reads"));
-    CHECK(error_of(sensor + "[[fault]]\ntarget = \"baro.altitude_m\"\ntype = \"bias\"\nvalue = 1\nprobability = 1\n")
+    CHECK(error_of(sensor +
+                   "[[fault]]\ntarget = \"baro.altitude_m\"\ntype = \"bias\"\nvalue = 1\nprobability = 1\n")
               .starts_with("cfg.toml:8: unknown key 'probability' for a 'bias' fault"));
-    CHECK(error_of(sensor + "[[fault]]\ntarget = \"x\"\ntype = \"melt\"\n").starts_with("cfg.toml:6: unknown fault type 'melt'"));
-    CHECK(error_of(sensor + "[[fault]]\ntarget = \"x\"\ntype = \"ssm\"\nssm = 4\n").starts_with("cfg.toml:7: ssm is a 2-bit code"));
-    CHECK(error_of(sensor + "[[fault]]\ntarget = \"baro.altitude_m\"\ntype = \"bias\"\nvalue = 1\nstart_s = 5\nend_s = 4\n")
+    CHECK(error_of(sensor + "[[fault]]\ntarget = \"x\"\ntype = \"melt\"\n")
+              .starts_with("cfg.toml:6: unknown fault type 'melt'"));
+    CHECK(error_of(sensor + "[[fault]]\ntarget = \"x\"\ntype = \"ssm\"\nssm = 4\n")
+              .starts_with("cfg.toml:7: ssm is a 2-bit code"));
+    CHECK(error_of(
+              sensor +
+              "[[fault]]\ntarget = \"baro.altitude_m\"\ntype = \"bias\"\nvalue = 1\nstart_s = 5\nend_s = 4\n")
               .starts_with("cfg.toml:9: end_s must be after start_s"));
 }

@@ -74,7 +74,8 @@ TEST_CASE("first-order lag reaches 63.2 % at T at any step size") {
 }
 
 TEST_CASE("second-order link: natural frequency and damping from a step within 2 %") {
-    for (auto [omega, zeta] : {std::pair{12.5, 0.75}, std::pair{10.0, 0.7}, std::pair{15.0, 0.8}, std::pair{3.0, 0.3}}) {
+    for (auto [omega, zeta] :
+         {std::pair{12.5, 0.75}, std::pair{10.0, 0.7}, std::pair{15.0, 0.8}, std::pair{3.0, 0.3}}) {
         double om = 0.0, ze = 0.0;
         measure_second_order(omega, zeta, 1e-4, om, ze);
         CHECK(om == doctest::Approx(omega).epsilon(0.02));
@@ -90,7 +91,8 @@ TEST_CASE("second-order link matches the continuous step response at coarse step
     for (int k = 1; k <= 40; ++k) {
         const double y = link.step(1.0, dt);
         const double t = k * dt;
-        const double exact = 1.0 - std::exp(-z * w * t) * (std::cos(wd * t) + z / std::sqrt(1 - z * z) * std::sin(wd * t));
+        const double exact =
+            1.0 - std::exp(-z * w * t) * (std::cos(wd * t) + z / std::sqrt(1 - z * z) * std::sin(wd * t));
         CHECK(y == doctest::Approx(exact).epsilon(1e-10));
     }
 }

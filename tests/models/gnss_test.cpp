@@ -1,4 +1,5 @@
-// GNSS: Walker constellation geometry, the seed's pseudorange equations solved exactly, covariance = DOP^2 sigma^2.
+// GNSS: Walker constellation geometry, the seed's pseudorange equations solved exactly, covariance = DOP^2
+// sigma^2.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -43,7 +44,8 @@ TEST_CASE("Walker 24/6/1: circular orbits at the GPS radius, period 11 h 58 min,
     const double n = std::sqrt(wgs84::kGM_m3ps2 / std::pow(c.orbit_radius_m, 3));
     CHECK(2 * wgs84::kPi / n / 3600.0 == doctest::Approx(11.967).epsilon(1e-3));
     for (std::size_t i = 0; i < 24; ++i)
-        CHECK(std::hypot(s[i].position_m[0], s[i].position_m[1], s[i].position_m[2]) == doctest::Approx(c.orbit_radius_m));
+        CHECK(std::hypot(s[i].position_m[0], s[i].position_m[1], s[i].position_m[2]) ==
+              doctest::Approx(c.orbit_radius_m));
     double max_z = 0.0;
     for (double t = 0; t < 43200; t += 600) {
         c.at(t, s);
@@ -55,7 +57,8 @@ TEST_CASE("Walker 24/6/1: circular orbits at the GPS radius, period 11 h 58 min,
     c.at(500.0 - 0.5, a);
     c.at(500.0 + 0.5, b);
     c.at(500.0, s);
-    for (int k = 0; k < 3; ++k) CHECK(b[3].position_m[k] - a[3].position_m[k] == doctest::Approx(s[3].velocity_mps[k]).epsilon(1e-6));
+    for (int k = 0; k < 3; ++k)
+        CHECK(b[3].position_m[k] - a[3].position_m[k] == doctest::Approx(s[3].velocity_mps[k]).epsilon(1e-6));
 }
 
 TEST_CASE("solve recovers position to 1 mm, clock bias, velocity and drift without noise") {
@@ -66,10 +69,12 @@ TEST_CASE("solve recovers position to 1 mm, clock bias, velocity and drift witho
         REQUIRE(obs.size() >= 4);
         const auto sol = solve(obs);
         REQUIRE(sol.has_value());
-        CHECK(std::hypot(sol->position_m[0] - rx[0], sol->position_m[1] - rx[1], sol->position_m[2] - rx[2]) < 1e-3);
+        CHECK(std::hypot(sol->position_m[0] - rx[0], sol->position_m[1] - rx[1], sol->position_m[2] - rx[2]) <
+              1e-3);
         CHECK(std::abs(sol->clock_bias_m - 1234.5) < 1e-3);
         REQUIRE(sol->has_velocity);
-        CHECK(std::hypot(sol->velocity_mps[0] - vr[0], sol->velocity_mps[1] - vr[1], sol->velocity_mps[2] - vr[2]) < 1e-6);
+        CHECK(std::hypot(sol->velocity_mps[0] - vr[0], sol->velocity_mps[1] - vr[1],
+                         sol->velocity_mps[2] - vr[2]) < 1e-6);
         CHECK(sol->clock_drift_mps == doctest::Approx(-2.25).epsilon(1e-9));
         for (std::size_t i = 0; i < sol->count; ++i) CHECK(std::abs(sol->residuals_m[i]) < 1e-3);
         CHECK(sol->gdop * sol->gdop == doctest::Approx(sol->pdop * sol->pdop + sol->tdop * sol->tdop));
@@ -123,7 +128,8 @@ TEST_CASE("Earth-rotation correction: ranges with the Sagnac term are solved onl
     const Vec3 rx = wgs84::ecef_from_geodetic(kHere);
     auto obs = epoch(rx, {0, 0, 0}, 0.0, 0.0, 100.0);
     for (auto& o : obs) {
-        // Range to the satellite rotated by Omega_E * tau (its position at transmission, in the receive frame).
+        // Range to the satellite rotated by Omega_E * tau (its position at transmission, in the receive
+        // frame).
         const double tau = (o.pseudorange_m) / wgs84::kSpeedOfLight_mps;
         const double th = -wgs84::kEarthRate_radps * tau;
         const Vec3 p{o.position_m[0] * std::cos(th) - o.position_m[1] * std::sin(th),

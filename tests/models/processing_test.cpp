@@ -23,7 +23,8 @@ NavSolution nav(const SensorModel& m, bool with_heading) {
 }
 double horizontal_error_m(const NavSolution& n, const TruthState& s) {
     const double dn = (n.lat_deg * kDeg - s.lat_rad) * wgs84::meridian_radius_m(s.lat_rad);
-    const double de = (n.lon_deg * kDeg - s.lon_rad) * wgs84::prime_vertical_radius_m(s.lat_rad) * std::cos(s.lat_rad);
+    const double de =
+        (n.lon_deg * kDeg - s.lon_rad) * wgs84::prime_vertical_radius_m(s.lat_rad) * std::cos(s.lat_rad);
     return std::hypot(dn, de);
 }
 }  // namespace
@@ -46,7 +47,8 @@ TEST_CASE("INS + GNSS filter: corrected INS beats both inputs' error budgets and
             // R from the GNSS model's own reference sigmas, converted to metres.
             const double m = wgs84::meridian_radius_m(s.lat_rad) + s.height_m;
             const double n = (wgs84::prime_vertical_radius_m(s.lat_rad) + s.height_m) * std::cos(s.lat_rad);
-            const InsGnssFilter::GnssSigma sigma{gnss->reference(0).sigma * kDeg * m, gnss->reference(1).sigma * kDeg * n,
+            const InsGnssFilter::GnssSigma sigma{gnss->reference(0).sigma * kDeg * m,
+                                                 gnss->reference(1).sigma * kDeg * n,
                                                  gnss->reference(3).sigma, gnss->reference(4).sigma};
             nis_sum += filter.update(nav(*ins, true), nav(*gnss, false), sigma);
             ++updates;
@@ -58,7 +60,8 @@ TEST_CASE("INS + GNSS filter: corrected INS beats both inputs' error budgets and
     }
     CHECK(raw > 100.0);
     CHECK(corrected < 15.0);
-    // Mean NIS of a consistent filter is the measurement dimension (4); the GNSS errors are correlated, so loose.
+    // Mean NIS of a consistent filter is the measurement dimension (4); the GNSS errors are correlated, so
+    // loose.
     CHECK(nis_sum / updates == doctest::Approx(4.0).epsilon(0.6));
 }
 
@@ -80,8 +83,9 @@ TEST_CASE("baro + radio blending: true altitude at low level despite a large bar
         radio->step(s, dt);
         // QNH-style barometric altitude: pressure altitude read from a standard setting, field datum added.
         const double baro_alt = baro->realisation(0) - s.pressure_altitude_m + s.height_m;
-        const auto est = blender.update(dt, baro_alt, radio->available(0) ? std::optional(radio->realisation(0)) : std::nullopt,
-                                        s.terrain_height_m);
+        const auto est = blender.update(
+            dt, baro_alt, radio->available(0) ? std::optional(radio->realisation(0)) : std::nullopt,
+            s.terrain_height_m);
         if (k * dt > 600.0 && s.height_above_terrain_m < 300.0) {
             worst = std::max(worst, std::abs(est.altitude_m - s.height_m));
             baro_err = std::max(baro_err, std::abs(baro_alt - s.height_m));

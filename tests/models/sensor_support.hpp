@@ -9,8 +9,8 @@
 
 namespace test_support {
 
-inline hilgate::models::TruthState steady(double lat_deg = 50.4, double lon_deg = 30.45, double height_m = 1000.0,
-                                          double pressure_altitude_m = -1.0) {
+inline hilgate::models::TruthState steady(double lat_deg = 50.4, double lon_deg = 30.45,
+                                          double height_m = 1000.0, double pressure_altitude_m = -1.0) {
     using namespace hilgate::models;
     TruthState s;
     s.lat_rad = lat_deg * wgs84::kDeg;

@@ -1,4 +1,5 @@
-// Sensor models against the seed's physics: Schuler period, link dynamics, sigma formulas, spherical astronomy.
+// Sensor models against the seed's physics: Schuler period, link dynamics, sigma formulas, spherical
+// astronomy.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -50,29 +51,34 @@ TEST_CASE("INS full model: the free error oscillation has the 84.4 min Schuler p
     REQUIRE(crossings >= 4);
     const double period_min = 2.0 * (last - first) / (crossings - 1) / 60.0;
     CHECK(period_min == doctest::Approx(84.4).epsilon(0.003));
-    const double r = std::sqrt(wgs84::meridian_radius_m(s.lat_rad) * wgs84::prime_vertical_radius_m(s.lat_rad));
+    const double r =
+        std::sqrt(wgs84::meridian_radius_m(s.lat_rad) * wgs84::prime_vertical_radius_m(s.lat_rad));
     CHECK(period_min * 60.0 ==
-          doctest::Approx(2 * wgs84::kPi * std::sqrt(r / wgs84::normal_gravity_mps2(s.lat_rad, 0))).epsilon(1e-4));
+          doctest::Approx(2 * wgs84::kPi * std::sqrt(r / wgs84::normal_gravity_mps2(s.lat_rad, 0)))
+              .epsilon(1e-4));
 }
 
 TEST_CASE("INS full model: accelerometer error gives the Schuler position error Δa/ν² (1 − cos νt)") {
     Params p = zero_errors("ins");
     p["accel_bias_sigma_mps2"] = 1e-3;
     const TruthState s = steady(50.4, 30.45, 0.0);
-    const double r = std::sqrt(wgs84::meridian_radius_m(s.lat_rad) * wgs84::prime_vertical_radius_m(s.lat_rad));
+    const double r =
+        std::sqrt(wgs84::meridian_radius_m(s.lat_rad) * wgs84::prime_vertical_radius_m(s.lat_rad));
     const double nu = std::sqrt(wgs84::normal_gravity_mps2(s.lat_rad, 0) / r);
     std::vector<double> errors;
     for (int seed = 0; seed < 4000; ++seed) {
         auto ins = make_sensor("ins", p, 500 + static_cast<std::uint64_t>(seed));
         for (int k = 0; k <= 20; ++k) ins->step(s, k == 0 ? 0.0 : 60.0);
-        errors.push_back((ins->realisation(0) - ins->reference(0).expected) * kDeg * wgs84::meridian_radius_m(s.lat_rad));
+        errors.push_back((ins->realisation(0) - ins->reference(0).expected) * kDeg *
+                         wgs84::meridian_radius_m(s.lat_rad));
     }
     const double t = 1200.0;
     const double expect = 1e-3 / (nu * nu) * (1 - std::cos(nu * t));
     CHECK(std::sqrt(test_support::mean_square(errors)) == doctest::Approx(expect).epsilon(0.05));
     auto ins = make_sensor("ins", p, 1);
     for (int k = 0; k <= 20; ++k) ins->step(s, k == 0 ? 0.0 : 60.0);
-    CHECK(ins->reference(0).sigma * kDeg * wgs84::meridian_radius_m(s.lat_rad) == doctest::Approx(expect).epsilon(1e-3));
+    CHECK(ins->reference(0).sigma * kDeg * wgs84::meridian_radius_m(s.lat_rad) ==
+          doctest::Approx(expect).epsilon(1e-3));
 }
 
 TEST_CASE("INS simplified model: constants per estimation interval with the configured sigma") {
@@ -103,7 +109,8 @@ TEST_CASE("heading: the cardan formula at known angles") {
     // arctan(tan 45 cos 30) - 45 = 40.8934 - 45.
     CHECK(heading::cardan_error_rad(45 * kDeg, 30 * kDeg) / kDeg == doctest::Approx(-4.1066).epsilon(1e-4));
     CHECK(heading::cardan_error_rad(135 * kDeg, 30 * kDeg) / kDeg == doctest::Approx(4.1066).epsilon(1e-4));
-    CHECK(heading::cardan_error_rad(60 * kDeg, 60 * kDeg) / kDeg == doctest::Approx(std::atan(std::sqrt(3.0) * 0.5) / kDeg - 60).epsilon(1e-9));
+    CHECK(heading::cardan_error_rad(60 * kDeg, 60 * kDeg) / kDeg ==
+          doctest::Approx(std::atan(std::sqrt(3.0) * 0.5) / kDeg - 60).epsilon(1e-9));
 }
 
 TEST_CASE("heading, gyro semi-compass: Earth-rate methodical error Ω_E (sin φ − sin φ_c) t") {
@@ -112,8 +119,10 @@ TEST_CASE("heading, gyro semi-compass: Earth-rate methodical error Ω_E (sin φ 
     auto gpk = make_sensor("heading", p, 1);
     TruthState s = steady(50.4);
     for (int k = 0; k <= 3600; ++k) gpk->step(s, 1.0);
-    const double expect = wgs84::kEarthRate_radps * (std::sin(50.4 * kDeg) - std::sin(45 * kDeg)) * 3600.0 / kDeg;
-    CHECK(wgs84::wrap_180(gpk->realisation(0) - s.heading_rad / kDeg) == doctest::Approx(expect).epsilon(1e-6));
+    const double expect =
+        wgs84::kEarthRate_radps * (std::sin(50.4 * kDeg) - std::sin(45 * kDeg)) * 3600.0 / kDeg;
+    CHECK(wgs84::wrap_180(gpk->realisation(0) - s.heading_rad / kDeg) ==
+          doctest::Approx(expect).epsilon(1e-6));
     CHECK(gpk->reference(0).expected == doctest::Approx(gpk->realisation(0)));
 }
 
@@ -147,7 +156,8 @@ TEST_CASE("air data: H_a and V_pr channels show the configured omega and zeta in
     for (int k = 1; k < 20000; ++k) {
         adc->step(s, dt);
         const double y = (adc->realisation(0) - h0) / 100.0;
-        CHECK(adc->reference(0).expected == doctest::Approx(adc->realisation(0)));  // no errors: ref = realisation
+        CHECK(adc->reference(0).expected ==
+              doctest::Approx(adc->realisation(0)));  // no errors: ref = realisation
         if (y > peak) peak = y, t_peak = k * dt;
     }
     const double l = std::log(peak - 1.0);
@@ -219,22 +229,27 @@ TEST_CASE("reference sigma matches Monte-Carlo spread (short-range nav, radar pe
 TEST_CASE("astro: azimuth error coefficients equal finite differences of the exact spherical formulas") {
     const double gmst = astro::gmst_rad(1782900000.0);
     for (const auto& star : astro::bright_stars()) {
-        const double lat = 50.4 * kDeg, lon = 30.45 * kDeg, ra = star.ra_deg * kDeg, dec = star.dec_deg * kDeg;
+        const double lat = 50.4 * kDeg, lon = 30.45 * kDeg, ra = star.ra_deg * kDeg,
+                     dec = star.dec_deg * kDeg;
         const auto hz = astro::horizontal(lat, lon, gmst, ra, dec);
         if (hz.altitude_rad < 5 * kDeg || hz.altitude_rad > 80 * kDeg) continue;
         const double e = 1e-6;
         const double d_lon = wgs84::wrap_pi(astro::horizontal(lat, lon + e, gmst, ra, dec).azimuth_rad -
-                                            astro::horizontal(lat, lon - e, gmst, ra, dec).azimuth_rad) / (2 * e);
+                                            astro::horizontal(lat, lon - e, gmst, ra, dec).azimuth_rad) /
+                             (2 * e);
         const double d_lat = wgs84::wrap_pi(astro::horizontal(lat + e, lon, gmst, ra, dec).azimuth_rad -
-                                            astro::horizontal(lat - e, lon, gmst, ra, dec).azimuth_rad) / (2 * e);
+                                            astro::horizontal(lat - e, lon, gmst, ra, dec).azimuth_rad) /
+                             (2 * e);
         const auto k = astro::azimuth_sensitivity(lat, hz.azimuth_rad, hz.altitude_rad);
         INFO(star.name);
         CHECK(k.per_lon == doctest::Approx(d_lon).epsilon(1e-6));
         CHECK(k.per_lat == doctest::Approx(d_lat).epsilon(1e-6));
         const double h_lat = (astro::horizontal(lat + e, lon, gmst, ra, dec).altitude_rad -
-                              astro::horizontal(lat - e, lon, gmst, ra, dec).altitude_rad) / (2 * e);
+                              astro::horizontal(lat - e, lon, gmst, ra, dec).altitude_rad) /
+                             (2 * e);
         const double h_lon = (astro::horizontal(lat, lon + e, gmst, ra, dec).altitude_rad -
-                              astro::horizontal(lat, lon - e, gmst, ra, dec).altitude_rad) / (2 * e);
+                              astro::horizontal(lat, lon - e, gmst, ra, dec).altitude_rad) /
+                             (2 * e);
         const auto g = astro::altitude_gradient(lat, hz.azimuth_rad);
         CHECK(g.per_lat == doctest::Approx(h_lat).epsilon(1e-6));
         CHECK(g.per_lon == doctest::Approx(h_lon).epsilon(1e-6));
@@ -244,7 +259,8 @@ TEST_CASE("astro: azimuth error coefficients equal finite differences of the exa
 TEST_CASE("astro: GMST at J2000.0 and one sidereal day") {
     CHECK(astro::gmst_rad(946728000.0) / kDeg == doctest::Approx(280.46061837));
     const double day = 86164.0905;  // a sidereal day brings GMST back
-    CHECK(wgs84::wrap_pi(astro::gmst_rad(1.7e9 + day) - astro::gmst_rad(1.7e9)) == doctest::Approx(0.0).scale(1.0));
+    CHECK(wgs84::wrap_pi(astro::gmst_rad(1.7e9 + day) - astro::gmst_rad(1.7e9)) ==
+          doctest::Approx(0.0).scale(1.0));
 }
 
 TEST_CASE("astro-orientator: Newton recovers the position; error grows as A2 - A1 leaves 90 deg") {
@@ -252,21 +268,25 @@ TEST_CASE("astro-orientator: Newton recovers the position; error grows as A2 - A
     // Two synthetic stars chosen by their azimuths seen from (lat, lon).
     auto star_at = [&](double az, double alt, double& ra, double& dec) {
         dec = std::asin(std::sin(lat) * std::sin(alt) + std::cos(lat) * std::cos(alt) * std::cos(az));
-        const double t = std::atan2(-std::sin(az) * std::cos(alt),
-                                    std::cos(lat) * std::sin(alt) - std::sin(lat) * std::cos(alt) * std::cos(az));
+        const double t =
+            std::atan2(-std::sin(az) * std::cos(alt),
+                       std::cos(lat) * std::sin(alt) - std::sin(lat) * std::cos(alt) * std::cos(az));
         ra = gmst + lon - t;
     };
     auto fix_sigma = [&](double a1, double a2, double sigma_h) {
         double ra1, dec1, ra2, dec2;
         star_at(a1, 40 * kDeg, ra1, dec1);
         star_at(a2, 40 * kDeg, ra2, dec2);
-        const auto f = astro::two_star_fix(40 * kDeg, ra1, dec1, 40 * kDeg, ra2, dec2, gmst, lat + 0.01, lon - 0.01);
+        const auto f =
+            astro::two_star_fix(40 * kDeg, ra1, dec1, 40 * kDeg, ra2, dec2, gmst, lat + 0.01, lon - 0.01);
         CHECK(f.converged);
         CHECK(f.lat_rad == doctest::Approx(lat).epsilon(1e-12));
         CHECK(f.lon_rad == doctest::Approx(lon).epsilon(1e-12));
         // Spread of the fix for altitude errors, by finite perturbation.
-        const auto f1 = astro::two_star_fix(40 * kDeg + sigma_h, ra1, dec1, 40 * kDeg, ra2, dec2, gmst, lat, lon);
-        const auto f2 = astro::two_star_fix(40 * kDeg, ra1, dec1, 40 * kDeg + sigma_h, ra2, dec2, gmst, lat, lon);
+        const auto f1 =
+            astro::two_star_fix(40 * kDeg + sigma_h, ra1, dec1, 40 * kDeg, ra2, dec2, gmst, lat, lon);
+        const auto f2 =
+            astro::two_star_fix(40 * kDeg, ra1, dec1, 40 * kDeg + sigma_h, ra2, dec2, gmst, lat, lon);
         return std::hypot(std::hypot(f1.lat_rad - lat, f2.lat_rad - lat),
                           std::hypot((f1.lon_rad - lon) * std::cos(lat), (f2.lon_rad - lon) * std::cos(lat)));
     };
@@ -281,8 +301,9 @@ TEST_CASE("astrocompass: error sigma = sqrt((dA/dl sl)^2 + (dA/dphi sphi)^2 + (t
     std::vector<double> e;
     double sigma = 0.0;
     for (int seed = 0; seed < 4000; ++seed) {
-        auto m = make_sensor("astro_compass", {{"star", 3}, {"min_altitude_deg", 0}, {"max_altitude_deg", 90}},
-                             300 + static_cast<std::uint64_t>(seed));
+        auto m =
+            make_sensor("astro_compass", {{"star", 3}, {"min_altitude_deg", 0}, {"max_altitude_deg", 90}},
+                        300 + static_cast<std::uint64_t>(seed));
         TruthState s = steady();
         s.utc_s = 1782900000.0 + 12 * 3600;  // night at Kyiv
         m->step(s, 0.1);
@@ -308,7 +329,8 @@ TEST_CASE("make_sensor names an unknown type or parameter") {
 TEST_CASE("every model is bit-identical for one seed over the demo flight, and differs for another") {
     for (const auto& t : sensor_types()) {
         FlightProfile truth = FlightProfile::demo();
-        auto a = make_sensor(t.type, {}, 99), b = make_sensor(t.type, {}, 99), c = make_sensor(t.type, {}, 100);
+        auto a = make_sensor(t.type, {}, 99), b = make_sensor(t.type, {}, 99),
+             c = make_sensor(t.type, {}, 100);
         bool differs = false;
         for (int k = 0; k < 3000; ++k) {
             const TruthState s = truth.at(k * 0.1);

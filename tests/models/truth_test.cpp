@@ -37,10 +37,12 @@ TEST_CASE("local NED and great circle") {
     const auto ned = ned_between(o, north);
     CHECK(ned[0] == doctest::Approx(1000.0).epsilon(1e-6));
     CHECK(std::abs(ned[1]) < 1e-6);
-    CHECK(great_circle_distance_m(0, 0, 0, kDeg) == doctest::Approx(2 * kPi * kMeanRadius_m / 360).epsilon(1e-12));
+    CHECK(great_circle_distance_m(0, 0, 0, kDeg) ==
+          doctest::Approx(2 * kPi * kMeanRadius_m / 360).epsilon(1e-12));
     CHECK(great_circle_course_rad(0, 0, 0, kDeg) == doctest::Approx(kPi / 2));
     // Orthodromic course from 50N 0E to 50N 10E starts north of east.
-    CHECK(great_circle_course_rad(50 * kDeg, 0, 50 * kDeg, 10 * kDeg) / kDeg == doctest::Approx(86.17).epsilon(1e-3));
+    CHECK(great_circle_course_rad(50 * kDeg, 0, 50 * kDeg, 10 * kDeg) / kDeg ==
+          doctest::Approx(86.17).epsilon(1e-3));
 }
 
 TEST_CASE("ISA table values (ICAO Doc 7488)") {
@@ -60,13 +62,15 @@ TEST_CASE("airspeeds: CAS = TAS at sea level, incompressible limit, altitude") {
     CHECK(isa::cas_from_tas_mps(100.0, 101325, 288.15) == doctest::Approx(100.0).epsilon(1e-9));
     // qc -> 1/2 rho V^2 (1 + M^2/4) at low Mach.
     const double v = 50.0, m = v / 340.294;
-    CHECK(isa::impact_pressure_from_cas_pa(v) == doctest::Approx(0.5 * 1.225 * v * v * (1 + m * m / 4)).epsilon(2e-4));
+    CHECK(isa::impact_pressure_from_cas_pa(v) ==
+          doctest::Approx(0.5 * 1.225 * v * v * (1 + m * m / 4)).epsilon(2e-4));
     const double p = isa::pressure_pa(10000), t = isa::temperature_k(10000);
     const double cas = isa::cas_from_tas_mps(250.0, p, t);
     CHECK(cas < 250.0);
     CHECK(isa::tas_from_cas_mps(cas, p, t) == doctest::Approx(250.0).epsilon(1e-10));
     // Mach 0.8 at 10 km: 0.8 * a(223.25 K) = 239.6 m/s TAS.
-    CHECK(isa::mach_from_impact_pressure(isa::impact_pressure_from_mach_pa(0.8, p), p) == doctest::Approx(0.8));
+    CHECK(isa::mach_from_impact_pressure(isa::impact_pressure_from_mach_pa(0.8, p), p) ==
+          doctest::Approx(0.8));
 }
 
 TEST_CASE("demo flight profile: about 10 minutes airborne, turns, terrain clearance") {
@@ -74,16 +78,20 @@ TEST_CASE("demo flight profile: about 10 minutes airborne, turns, terrain cleara
     double airborne = 0.0, max_h = 0.0, min_agl = 1e9;
     TruthState prev = demo.at(0.0);
     CHECK(prev.ground_speed_mps == doctest::Approx(0.0));
-    CHECK(prev.specific_force_z_mps2 == doctest::Approx(-normal_gravity_mps2(prev.lat_rad, prev.height_m)).epsilon(1e-6));
+    CHECK(prev.specific_force_z_mps2 ==
+          doctest::Approx(-normal_gravity_mps2(prev.lat_rad, prev.height_m)).epsilon(1e-6));
     for (double t = 0.5; t <= demo.duration_s(); t += 0.5) {
         const TruthState s = demo.at(t);
         if (s.height_above_terrain_m > 1.0) airborne += 0.5;
         if (t > 120.0) min_agl = std::min(min_agl, s.height_above_terrain_m);  // after the take-off
         max_h = std::max(max_h, s.height_m - 179.0);
         // Velocity is the derivative of position (within the node integration).
-        const auto d = ned_between({prev.lat_rad, prev.lon_rad, prev.height_m}, {s.lat_rad, s.lon_rad, s.height_m});
-        CHECK(std::abs(d[0] / 0.5 - 0.5 * (prev.v_north_mps + s.v_north_mps)) < 0.05 + 0.005 * s.ground_speed_mps);
-        CHECK(std::abs(d[1] / 0.5 - 0.5 * (prev.v_east_mps + s.v_east_mps)) < 0.05 + 0.005 * s.ground_speed_mps);
+        const auto d =
+            ned_between({prev.lat_rad, prev.lon_rad, prev.height_m}, {s.lat_rad, s.lon_rad, s.height_m});
+        CHECK(std::abs(d[0] / 0.5 - 0.5 * (prev.v_north_mps + s.v_north_mps)) <
+              0.05 + 0.005 * s.ground_speed_mps);
+        CHECK(std::abs(d[1] / 0.5 - 0.5 * (prev.v_east_mps + s.v_east_mps)) <
+              0.05 + 0.005 * s.ground_speed_mps);
         prev = s;
     }
     CHECK(airborne / 60.0 == doctest::Approx(10.5).epsilon(0.1));
@@ -109,16 +117,20 @@ TEST_CASE("CSV truth: interpolation and derived velocity") {
     std::stringstream csv;
     csv.precision(17);
     csv << "t_s,latitude_deg,longitude_deg,height_m\n";
-    const double dlat = 100.0 / meridian_radius_m(50 * kDeg + 0) / kDeg;  // ~100 m north per second... at h=1000
+    const double dlat =
+        100.0 / meridian_radius_m(50 * kDeg + 0) / kDeg;  // ~100 m north per second... at h=1000
     for (int k = 0; k <= 10; ++k) csv << k << ',' << 50.0 + k * dlat << ",30.0," << 1000 << '\n';
     CsvTruth truth(csv, "test.csv");
     CHECK(truth.rows() == 11);
     const TruthState s = truth.at(4.5);
     CHECK(s.lat_rad / kDeg == doctest::Approx(50.0 + 4.5 * dlat).epsilon(1e-12));
-    CHECK(s.v_north_mps == doctest::Approx(100.0 * (meridian_radius_m(50 * kDeg) + 1000) / meridian_radius_m(50 * kDeg)).epsilon(1e-3));
+    CHECK(s.v_north_mps ==
+          doctest::Approx(100.0 * (meridian_radius_m(50 * kDeg) + 1000) / meridian_radius_m(50 * kDeg))
+              .epsilon(1e-3));
     CHECK(wgs84::wrap_pi(s.heading_rad) == doctest::Approx(0.0).scale(1.0));
     CHECK(s.pressure_altitude_m == doctest::Approx(isa::geopotential_m(1000)).epsilon(1e-9));
 
     std::stringstream bad("t_s,latitude_deg\n0,1\n");
-    CHECK_THROWS_WITH_AS(CsvTruth(bad, "bad.csv"), doctest::Contains("bad.csv:1: missing column"), std::runtime_error);
+    CHECK_THROWS_WITH_AS(CsvTruth(bad, "bad.csv"), doctest::Contains("bad.csv:1: missing column"),
+                         std::runtime_error);
 }
