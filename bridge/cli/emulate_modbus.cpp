@@ -1,8 +1,8 @@
-// `hilgate emulate modbus`: an emulated Modbus device (by default an air-data test set / pitot-static stimulus)
-// serving a schedule of values through a register map, over TCP and/or as an RTU slave.
-#include <CLI/CLI.hpp>
+// `hilgate emulate modbus`: an emulated Modbus device (by default an air-data test set / pitot-static
+// stimulus) serving a schedule of values through a register map, over TCP and/or as an RTU slave.
 #include <fmt/format.h>
 #include <time.h>
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <fstream>
@@ -105,8 +105,11 @@ Emulated air_data_test_set() {
         Schedule{.kind = K::ramp, .from = 100, .to = 300, .period_s = 60});
     // d/dt of 5000 sin(2 pi t / 120) ft is 5000 * 2 pi / 120 cos(...) ft/s = 15708 cos(...) ft/min.
     add("vertical_speed_fpm", modbus::Table::holding, 4, modbus::ValueType::f32, "ft/min",
-        Schedule{.kind = K::sine, .offset = 0, .amplitude = 5000 * 2 * 3.141592653589793 / 120 * 60,
-                 .period_s = 120, .phase_deg = 90});
+        Schedule{.kind = K::sine,
+                 .offset = 0,
+                 .amplitude = 5000 * 2 * 3.141592653589793 / 120 * 60,
+                 .period_s = 120,
+                 .phase_deg = 90});
     add("status", modbus::Table::holding, 10, modbus::ValueType::u16, "", Schedule{.value = 1});
     add("control_on", modbus::Table::coil, 0, modbus::ValueType::boolean, "", Schedule{.value = 1});
     return e;
@@ -123,7 +126,8 @@ Emulated from_config(const std::string& path, const toml::table& root) {
     const toml::array* regs = root["register"].as_array();
     for (std::size_t i = 0; i < e.map.size(); ++i) {
         const toml::node* s = (*regs)[i].as_table()->get("schedule");
-        if (s && e.map[i].type == modbus::ValueType::string) modbus_tool::fail_at(path, *s, "strings take no schedule");
+        if (s && e.map[i].type == modbus::ValueType::string)
+            modbus_tool::fail_at(path, *s, "strings take no schedule");
         e.schedules.push_back(s ? std::optional(modbus_tool::schedule_from(*s, path)) : std::nullopt);
     }
     return e;
@@ -173,7 +177,8 @@ void start_transports(modbus::ModbusServer& server, const Options& o) {
 void run_schedule(modbus::ModbusServer& server, const Emulated& e, const Options& o) {
     using Clock = std::chrono::steady_clock;
     const auto start = Clock::now();
-    const auto step = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.rate_hz));
+    const auto step =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.rate_hz));
     const auto& f = o.faults;
     const bool any_fault = f.exception_code || f.delay_ms || f.no_response || f.frozen || f.corrupt_crc;
     bool faults_on = false, toggled = false;
@@ -182,12 +187,13 @@ void run_schedule(modbus::ModbusServer& server, const Emulated& e, const Options
         const double t = std::chrono::duration<double>(Clock::now() - start).count();
         if (modbus_tool::stop_requested() || (o.duration_s > 0 && t >= o.duration_s)) break;
         if (modbus_tool::take_toggle_request()) toggled = !toggled;
-        const bool in_window = any_fault && t >= o.fault_at_s && (o.fault_until_s <= 0 || t < o.fault_until_s);
+        const bool in_window =
+            any_fault && t >= o.fault_at_s && (o.fault_until_s <= 0 || t < o.fault_until_s);
         if (any_fault && (in_window != toggled) != faults_on) {
             faults_on = !faults_on;
             server.set_faults(faults_on ? o.faults : modbus::ServerFaults{});
-            std::cerr << "hilgate: faults " << (faults_on ? "on" : "off") << " at t=" << fmt::format("{:.2f}", t)
-                      << " s" << std::endl;
+            std::cerr << "hilgate: faults " << (faults_on ? "on" : "off")
+                      << " at t=" << fmt::format("{:.2f}", t) << " s" << std::endl;
         }
         for (std::uint32_t i = 0; i < e.map.size(); ++i)
             if (e.schedules[i] && !server.set(i, e.schedules[i]->at(t))) ++set_errors;
@@ -198,8 +204,8 @@ void run_schedule(modbus::ModbusServer& server, const Emulated& e, const Options
         "hilgate: emulate modbus: {} requests, {} responses, {} exceptions, {} swallowed, {} delayed, "
         "{} bad-crc sent, {} bad tcp frames, {} rtu receive errors, {} clients ({} rejected), "
         "{} values out of their register's range\n",
-        c.requests, c.responses, c.exceptions, c.swallowed, c.delayed, c.corrupted, c.bad_frames, c.rtu_errors,
-        c.clients_accepted, c.clients_rejected, set_errors);
+        c.requests, c.responses, c.exceptions, c.swallowed, c.delayed, c.corrupted, c.bad_frames,
+        c.rtu_errors, c.clients_accepted, c.clients_rejected, set_errors);
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
 // `hilgate modbus poll`: the gateway's Modbus client on its own, polling devices per a configuration and
 // printing decoded values, per-device error counters and the poll-period jitter.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <poll.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -42,6 +42,7 @@ DESCRIPTION
     period_ms = 100             # default poll period; a register's period_ms overrides it
     response_timeout_ms = 500   # byte_timeout_ms = 100, retries = 1, stale_after = 3,
                                 # backoff_min_ms = 250, backoff_max_ms = 8000, write_multiple = false, max_gap = 0
+    realtime_priority = 0       # SCHED_FIFO priority of the device's worker thread (needs CAP_SYS_NICE)
   Adjacent registers of one table and period are read in one request (max_gap lets a block span unmapped
   registers). Devices on the same RTU line share one worker and are polled in turn.
   A device that fails stale_after polls in a row is reported stale once, then retried with exponential backoff
@@ -81,7 +82,8 @@ modbus::DeviceSettings device_from(const toml::table& t, const std::string& conf
     modbus::DeviceSettings d;
     auto integer = [&](std::string_view key, std::int64_t fallback, std::int64_t lo, std::int64_t hi) {
         const std::int64_t v = t[key].value_or(fallback);
-        if (v < lo || v > hi) modbus_tool::fail_at(config, *t.get(key), fmt::format("{} must be {}..{}", key, lo, hi));
+        if (v < lo || v > hi)
+            modbus_tool::fail_at(config, *t.get(key), fmt::format("{} must be {}..{}", key, lo, hi));
         return v;
     };
     d.name = t["name"].value_or(std::string());
@@ -103,6 +105,7 @@ modbus::DeviceSettings device_from(const toml::table& t, const std::string& conf
     d.backoff_max_ms = static_cast<std::uint32_t>(integer("backoff_max_ms", 8000, 1, 600000));
     d.write_multiple = t["write_multiple"].value_or(false);
     d.limits.max_gap = static_cast<std::uint16_t>(integer("max_gap", 0, 0, 124));
+    d.realtime_priority = static_cast<int>(integer("realtime_priority", 0, 0, 99));
     const auto map = t["map"].value<std::string>();
     if (!map) modbus_tool::fail_at(config, t, "device needs map = \"FILE\" (a file of [[register]] tables)");
     d.map = load_map(std::filesystem::path(config).parent_path() / *map);
@@ -110,32 +113,47 @@ modbus::DeviceSettings device_from(const toml::table& t, const std::string& conf
 }
 
 struct Jitter {
-    std::int64_t last_ns = 0;
-    std::int64_t period_ns = 0;
-    std::vector<double> deviation_us;
+    std::int64_t last_capture_ns = 0, last_request_ns = 0;
+    std::vector<double> capture_us, request_us;  // |interval - period| of responses and of requests
+    void add(std::int64_t capture, std::int64_t request, std::int64_t period) {
+        auto deviation = [&](std::int64_t t, std::int64_t& last, std::vector<double>& out) {
+            if (last && t - last < 2 * period) out.push_back(std::fabs(double(t - last - period)) / 1e3);
+            last = t;
+        };
+        deviation(capture, last_capture_ns, capture_us);
+        deviation(request, last_request_ns, request_us);
+    }
 };
 
 std::string percentiles(std::vector<double> v) {
     if (v.empty()) return "null";
     std::sort(v.begin(), v.end());
-    auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))]; };
-    return fmt::format("{{\"samples\":{},\"p50_us\":{:.1f},\"p99_us\":{:.1f},\"max_us\":{:.1f}}}", v.size(), at(0.5),
-                       at(0.99), v.back());
+    auto at = [&](double q) {
+        return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))];
+    };
+    return fmt::format("{{\"samples\":{},\"p50_us\":{:.1f},\"p99_us\":{:.1f},\"max_us\":{:.1f}}}", v.size(),
+                       at(0.5), at(0.99), v.back());
 }
 
-void print_summary(const modbus::ModbusPoller& poller, std::map<std::pair<std::uint32_t, std::uint32_t>, Jitter>& jitter) {
+void print_summary(const modbus::ModbusPoller& poller,
+                   std::map<std::pair<std::uint32_t, std::uint32_t>, Jitter>& jitter) {
     for (std::uint32_t i = 0; i < poller.device_count(); ++i) {
         const auto c = poller.counters(i);
-        std::vector<double> all;
-        for (auto& [key, j] : jitter)
-            if (key.first == i) all.insert(all.end(), j.deviation_us.begin(), j.deviation_us.end());
+        std::vector<double> capture, request;
+        for (auto& [key, j] : jitter) {
+            if (key.first != i) continue;
+            capture.insert(capture.end(), j.capture_us.begin(), j.capture_us.end());
+            request.insert(request.end(), j.request_us.begin(), j.request_us.end());
+        }
         std::cout << fmt::format(
             "{{\"device\":\"{}\",\"link\":\"{}\",\"polls\":{},\"ok\":{},\"exceptions\":{},\"timeouts\":{},"
             "\"crc_errors\":{},\"other_errors\":{},\"retries\":{},\"reconnects\":{},\"connect_failures\":{},"
-            "\"overruns\":{},\"queue_dropped\":{},\"writes_ok\":{},\"writes_failed\":{},\"stale\":{},\"jitter\":{}}}\n",
-            poller.device(i).name, modbus::describe(poller.device(i).link), c.polls, c.ok, c.exceptions, c.timeouts,
-            c.crc_errors, c.other_errors, c.retries, c.reconnects, c.connect_failures, c.overruns, c.queue_dropped,
-            c.writes_ok, c.writes_failed, c.stale ? "true" : "false", percentiles(all));
+            "\"overruns\":{},\"queue_dropped\":{},\"writes_ok\":{},\"writes_failed\":{},\"stale\":{},"
+            "\"request_jitter\":{},\"response_jitter\":{}}}\n",
+            poller.device(i).name, modbus::describe(poller.device(i).link), c.polls, c.ok, c.exceptions,
+            c.timeouts, c.crc_errors, c.other_errors, c.retries, c.reconnects, c.connect_failures, c.overruns,
+            c.queue_dropped, c.writes_ok, c.writes_failed, c.stale ? "true" : "false", percentiles(request),
+            percentiles(capture));
     }
 }
 
@@ -165,7 +183,8 @@ int run_modbus_poll(int argc, char** argv) {
         const std::string name = d.name;
         auto added = poller.add_device(std::move(d));
         if (!added) modbus_tool::fail_at(config, *t, added.error());
-        if (!by_name.emplace(name, *added).second) modbus_tool::fail_at(config, *t, "duplicate device " + name);
+        if (!by_name.emplace(name, *added).second)
+            modbus_tool::fail_at(config, *t, "duplicate device " + name);
     }
     std::vector<Write> queued;
     for (const auto& w : writes) {
@@ -185,15 +204,16 @@ int run_modbus_poll(int argc, char** argv) {
     modbus_tool::install_stop_signals();
     poller.start();
     for (const auto& w : queued)
-        if (auto r = poller.write(by_name[w.device], w.name, w.value); !r) throw UsageError("--write: " + r.error());
+        if (auto r = poller.write(by_name[w.device], w.name, w.value); !r)
+            throw UsageError("--write: " + r.error());
 
-    std::map<std::pair<std::uint32_t, std::uint32_t>, Jitter> jitter;  // keyed by (device, first entry of a block)
+    std::map<std::pair<std::uint32_t, std::uint32_t>, Jitter>
+        jitter;  // keyed by (device, first entry of a block)
     std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> block_period;
     for (std::uint32_t i = 0; i < poller.device_count(); ++i) {
         const auto& d = poller.device(i);
         const auto blocks = modbus::plan_blocks(d.map, d.period_ms, d.limits);
-        for (const auto& b : *blocks)
-            block_period[{i, b.entries.front()}] = b.period_ms;
+        for (const auto& b : *blocks) block_period[{i, b.entries.front()}] = b.period_ms;
     }
     const auto start = std::chrono::steady_clock::now();
     for (;;) {
@@ -203,19 +223,18 @@ int run_modbus_poll(int argc, char** argv) {
         ::poll(&p, 1, 50);
         poller.drain([&](const modbus::PollResult& r) {
             const auto& entry = poller.device(r.device).map[r.entry];
-            if (const auto it = block_period.find({r.device, r.entry}); it != block_period.end() && r.status == modbus::Status::ok) {
-                Jitter& j = jitter[it->first];
-                const std::int64_t period = std::int64_t{it->second} * 1'000'000;
-                if (j.last_ns && r.t_capture_ns - j.last_ns < 2 * period)
-                    j.deviation_us.push_back(std::fabs(double(r.t_capture_ns - j.last_ns - period)) / 1e3);
-                j.last_ns = r.t_capture_ns;
+            if (const auto it = block_period.find({r.device, r.entry});
+                it != block_period.end() && r.status == modbus::Status::ok) {
+                jitter[it->first].add(r.t_capture_ns, r.t_request_ns, std::int64_t{it->second} * 1'000'000);
             }
             if (quiet) return;
             std::cout << fmt::format(
-                "{{\"device\":\"{}\",\"name\":\"{}\",\"value\":{},\"unit\":\"{}\",\"status\":\"{}\",\"exception\":{},"
+                "{{\"device\":\"{}\",\"name\":\"{}\",\"value\":{},\"unit\":\"{}\",\"status\":\"{}\","
+                "\"exception\":{},"
                 "\"t_ns\":{}}}\n",
-                poller.device(r.device).name, r.name, r.status == modbus::Status::ok ? fmt::format("{}", r.value) : "null",
-                entry.unit, modbus::to_string(r.status), r.exception_code, r.t_capture_ns);
+                poller.device(r.device).name, r.name,
+                r.status == modbus::Status::ok ? fmt::format("{}", r.value) : "null", entry.unit,
+                modbus::to_string(r.status), r.exception_code, r.t_capture_ns);
         });
         std::cout.flush();
     }

@@ -1,7 +1,7 @@
 #include "bridge/cli/modbus_support.hpp"
 
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <numbers>
 
 #include "bridge/cli/command.hpp"
@@ -11,8 +11,12 @@ namespace hilgate::cli::modbus_tool {
 namespace {
 std::atomic<bool> g_stop{false};
 std::atomic<bool> g_toggle{false};
-extern "C" void on_stop(int) { g_stop = true; }
-extern "C" void on_toggle(int) { g_toggle = true; }
+extern "C" void on_stop(int) {
+    g_stop = true;
+}
+extern "C" void on_toggle(int) {
+    g_toggle = true;
+}
 }  // namespace
 
 void install_stop_signals() {
@@ -20,8 +24,12 @@ void install_stop_signals() {
     std::signal(SIGTERM, on_stop);
     std::signal(SIGUSR1, on_toggle);
 }
-bool stop_requested() { return g_stop.load(); }
-bool take_toggle_request() { return g_toggle.exchange(false); }
+bool stop_requested() {
+    return g_stop.load();
+}
+bool take_toggle_request() {
+    return g_toggle.exchange(false);
+}
 
 void fail_at(std::string_view source, const toml::node& node, const std::string& message) {
     throw UsageError(std::string(source) + ":" + std::to_string(node.source().begin.line) + ": " + message);
@@ -31,7 +39,8 @@ toml::table load_toml(const std::string& path) {
     try {
         return toml::parse_file(path);
     } catch (const toml::parse_error& e) {
-        throw UsageError(path + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+        throw UsageError(path + ":" + std::to_string(e.source().begin.line) + ": " +
+                         std::string(e.description()));
     }
 }
 
@@ -81,13 +90,15 @@ modbus::SerialLine serial_from(const toml::table& t, std::string_view source) {
 
 double Schedule::at(double t_s) const {
     switch (kind) {
-        case Kind::constant: return value;
+        case Kind::constant:
+            return value;
         case Kind::ramp: {
             const double phase = std::fmod(t_s, period_s) / period_s;
             return from + (to - from) * phase;
         }
         case Kind::sine:
-            return offset + amplitude * std::sin(2 * std::numbers::pi * t_s / period_s + phase_deg * std::numbers::pi / 180);
+            return offset + amplitude * std::sin(2 * std::numbers::pi * t_s / period_s +
+                                                 phase_deg * std::numbers::pi / 180);
     }
     return value;
 }

@@ -1,12 +1,13 @@
 #include "drivers/libmodbus/link.hpp"
 
-#include <cerrno>
 #include <modbus/modbus.h>
+#include <cerrno>
 
 namespace hilgate::modbus {
 
 std::string describe(const Link& link) {
-    if (const auto* tcp = std::get_if<TcpEndpoint>(&link)) return "tcp:" + tcp->host + ":" + std::to_string(tcp->port);
+    if (const auto* tcp = std::get_if<TcpEndpoint>(&link))
+        return "tcp:" + tcp->host + ":" + std::to_string(tcp->port);
     const auto& s = std::get<SerialLine>(link);
     return "rtu:" + s.device + "@" + std::to_string(s.baud) + "/" + std::to_string(s.data_bits) + s.parity +
            std::to_string(s.stop_bits);

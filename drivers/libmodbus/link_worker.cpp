@@ -1,13 +1,15 @@
 #include "drivers/libmodbus/link_worker.hpp"
 
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/eventfd.h>
 #include <sys/prctl.h>
 #include <time.h>
 
+#include <modbus/modbus.h>
 #include <algorithm>
 #include <cerrno>
-#include <modbus/modbus.h>
 
 namespace hilgate::modbus {
 
@@ -18,7 +20,9 @@ std::int64_t monotonic_ns() {
 }
 
 LinkWorker::LinkWorker(Link link, int event_fd, std::size_t capacity)
-    : link_(std::move(link)), event_fd_(event_fd), wake_fd_(eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)),
+    : link_(std::move(link)),
+      event_fd_(event_fd),
+      wake_fd_(eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)),
       results_(capacity) {}
 
 LinkWorker::~LinkWorker() {
@@ -29,7 +33,8 @@ LinkWorker::~LinkWorker() {
 
 bool LinkWorker::serves(const Link& link) const {
     if (link_.index() != link.index()) return false;
-    if (const auto* s = std::get_if<SerialLine>(&link)) return std::get<SerialLine>(link_).device == s->device;
+    if (const auto* s = std::get_if<SerialLine>(&link))
+        return std::get<SerialLine>(link_).device == s->device;
     const auto& a = std::get<TcpEndpoint>(link_);
     const auto& b = std::get<TcpEndpoint>(link);
     return a.host == b.host && a.port == b.port;
@@ -44,7 +49,9 @@ std::uint32_t LinkWorker::add(DeviceSettings settings, std::vector<Block> blocks
     return static_cast<std::uint32_t>(devices_.size() - 1);
 }
 
-void LinkWorker::start() { thread_ = std::thread([this] { run(); }); }
+void LinkWorker::start() {
+    thread_ = std::thread([this] { run(); });
+}
 
 void LinkWorker::stop() {
     if (!thread_.joinable()) return;
@@ -84,6 +91,12 @@ bool LinkWorker::wait_until(std::int64_t deadline_ns) {
 
 void LinkWorker::run() {
     prctl(PR_SET_TIMERSLACK, 1UL);  // the default 50 us slack would show up as poll jitter
+    int priority = 0;
+    for (const auto& d : devices_) priority = std::max(priority, d.settings.realtime_priority);
+    if (priority > 0) {
+        const sched_param param{std::min(priority, 99)};
+        realtime_ok_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) == 0;
+    }
     auto ctx = new_context(link_);
     if (!ctx) return;
     ctx_ = *ctx;
@@ -124,7 +137,8 @@ void LinkWorker::disconnect() {
     connected_ = false;
 }
 
-LinkWorker::Outcome LinkWorker::request(Device& d, const Block& b, std::uint16_t* regs, std::uint8_t& exception) {
+LinkWorker::Outcome LinkWorker::request(Device& d, const Block& b, std::uint16_t* regs,
+                                        std::uint8_t& exception) {
     if (connect() != Outcome::ok) return Outcome::link_down;
     const auto& s = d.settings;
     modbus_set_slave(ctx_, s.slave);
@@ -133,10 +147,18 @@ LinkWorker::Outcome LinkWorker::request(Device& d, const Block& b, std::uint16_t
     int rc = -1;
     std::uint8_t bits[MODBUS_MAX_READ_BITS];
     switch (b.table) {
-        case Table::coil: rc = modbus_read_bits(ctx_, b.address, b.count, bits); break;
-        case Table::discrete: rc = modbus_read_input_bits(ctx_, b.address, b.count, bits); break;
-        case Table::input: rc = modbus_read_input_registers(ctx_, b.address, b.count, regs); break;
-        case Table::holding: rc = modbus_read_registers(ctx_, b.address, b.count, regs); break;
+        case Table::coil:
+            rc = modbus_read_bits(ctx_, b.address, b.count, bits);
+            break;
+        case Table::discrete:
+            rc = modbus_read_input_bits(ctx_, b.address, b.count, bits);
+            break;
+        case Table::input:
+            rc = modbus_read_input_registers(ctx_, b.address, b.count, regs);
+            break;
+        case Table::holding:
+            rc = modbus_read_registers(ctx_, b.address, b.count, regs);
+            break;
     }
     if (rc == b.count) {
         if (is_bit_table(b.table)) std::copy_n(bits, b.count, regs);
@@ -151,7 +173,8 @@ LinkWorker::Outcome LinkWorker::request(Device& d, const Block& b, std::uint16_t
         modbus_flush(ctx_);  // a late answer must not be read as the answer to the next request
         return err == ETIMEDOUT ? Outcome::timeout : Outcome::crc;
     }
-    if (err == ECONNRESET || err == EPIPE || err == ECONNREFUSED || err == ENOTCONN || err == EBADF || err == EIO) {
+    if (err == ECONNRESET || err == EPIPE || err == ECONNREFUSED || err == ENOTCONN || err == EBADF ||
+        err == EIO) {
         disconnect();
         return Outcome::link_down;
     }
@@ -163,12 +186,24 @@ void LinkWorker::count(Device& d, Outcome outcome) {
     const std::lock_guard lock(counters_mutex_);
     auto& c = d.counters;
     switch (outcome) {
-        case Outcome::ok: ++c.ok; break;
-        case Outcome::exception: ++c.exceptions; break;
-        case Outcome::timeout: ++c.timeouts; break;
-        case Outcome::crc: ++c.crc_errors; break;
-        case Outcome::other: ++c.other_errors; break;
-        case Outcome::link_down: ++c.connect_failures; break;
+        case Outcome::ok:
+            ++c.ok;
+            break;
+        case Outcome::exception:
+            ++c.exceptions;
+            break;
+        case Outcome::timeout:
+            ++c.timeouts;
+            break;
+        case Outcome::crc:
+            ++c.crc_errors;
+            break;
+        case Outcome::other:
+            ++c.other_errors;
+            break;
+        case Outcome::link_down:
+            ++c.connect_failures;
+            break;
     }
 }
 
@@ -177,6 +212,7 @@ void LinkWorker::poll(Device& d, std::size_t block) {
     std::uint16_t regs[MODBUS_MAX_READ_BITS];
     std::uint8_t exception = 0;
     Outcome outcome = Outcome::other;
+    const std::int64_t t_request = monotonic_ns();
     for (int attempt = 0; attempt <= d.settings.retries; ++attempt) {
         if (attempt > 0) {
             const std::lock_guard lock(counters_mutex_);
@@ -199,7 +235,8 @@ void LinkWorker::poll(Device& d, std::size_t block) {
             d.counters.stale = false;
             if (outcome == Outcome::ok) d.counters.last_ok_ns = now;
         }
-        deliver(d, b, regs, outcome == Outcome::ok ? Status::ok : Status::exception, exception, now);
+        deliver(d, b, regs, outcome == Outcome::ok ? Status::ok : Status::exception, exception, now,
+                t_request);
         const std::int64_t period = std::int64_t{b.period_ms} * 1'000'000;
         d.next_due_ns[block] += period;
         if (d.next_due_ns[block] <= now) {  // overrun: keep the phase, skip the missed slots
@@ -210,7 +247,8 @@ void LinkWorker::poll(Device& d, std::size_t block) {
         return;
     }
     if (d.failures + 1 < d.settings.stale_after)
-        deliver(d, b, nullptr, outcome == Outcome::crc ? Status::crc_error : Status::timeout, 0, now);
+        deliver(d, b, nullptr, outcome == Outcome::crc ? Status::crc_error : Status::timeout, 0, now,
+                t_request);
     on_failure(d, now);
 }
 
@@ -227,10 +265,12 @@ void LinkWorker::on_failure(Device& d, std::int64_t now) {
     const bool stale = d.failures >= d.settings.stale_after;
     if (!stale) {
         for (std::size_t i = 0; i < d.blocks.size(); ++i)
-            d.next_due_ns[i] = std::max(d.next_due_ns[i], now) + std::int64_t{d.blocks[i].period_ms} * 1'000'000;
+            d.next_due_ns[i] =
+                std::max(d.next_due_ns[i], now) + std::int64_t{d.blocks[i].period_ms} * 1'000'000;
         return;
     }
-    d.backoff_ms = d.backoff_ms ? std::min(2 * d.backoff_ms, d.settings.backoff_max_ms) : d.settings.backoff_min_ms;
+    d.backoff_ms =
+        d.backoff_ms ? std::min(2 * d.backoff_ms, d.settings.backoff_max_ms) : d.settings.backoff_min_ms;
     for (auto& due : d.next_due_ns) due = now + std::int64_t{d.backoff_ms} * 1'000'000;
     // A TCP peer that stopped answering gets a fresh connection once every device on the link is stale.
     const bool all_stale = std::all_of(devices_.begin(), devices_.end(),
@@ -239,11 +279,11 @@ void LinkWorker::on_failure(Device& d, std::int64_t now) {
 }
 
 void LinkWorker::deliver(Device& d, const Block& b, const std::uint16_t* regs, Status status,
-                         std::uint8_t exception, std::int64_t t_ns) {
+                         std::uint8_t exception, std::int64_t t_ns, std::int64_t t_request_ns) {
     std::uint64_t dropped = 0;
     for (const std::uint32_t i : b.entries) {
         const MapEntry& e = d.settings.map[i];
-        PollResult r{d.global, i, e.name, 0.0, status, exception, t_ns};
+        PollResult r{d.global, i, e.name, 0.0, status, exception, t_ns, t_request_ns};
         if (status == Status::ok && e.type != ValueType::string) {
             const std::size_t n = std::max<std::uint16_t>(register_count(e), 1);
             const auto value = decode(e, std::span<const std::uint16_t>(regs + (e.address - b.address), n));
@@ -278,7 +318,8 @@ LinkWorker::Outcome LinkWorker::write(Device& d, const WriteCommand& command) {
     modbus_set_slave(ctx_, d.settings.slave);
     std::uint16_t regs[4] = {0, 0, 0, 0};
     const int n = std::max<int>(register_count(e), 1);
-    if (e.type == ValueType::bits && modbus_read_registers(ctx_, e.address, 1, regs) != 1) return Outcome::other;
+    if (e.type == ValueType::bits && modbus_read_registers(ctx_, e.address, 1, regs) != 1)
+        return Outcome::other;
     if (!encode(e, command.value, std::span(regs, static_cast<std::size_t>(n)))) return Outcome::other;
     int rc = -1;
     if (e.table == Table::coil) {

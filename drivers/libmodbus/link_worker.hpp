@@ -17,7 +17,7 @@ struct WriteCommand {
 };
 
 class LinkWorker {
-public:
+  public:
     LinkWorker(Link link, int event_fd, std::size_t capacity);
     ~LinkWorker();
     bool serves(const Link& link) const;
@@ -30,7 +30,7 @@ public:
     const DeviceSettings& settings(std::uint32_t device) const { return devices_[device].settings; }
     void set_global_index(std::uint32_t device, std::uint32_t global) { devices_[device].global = global; }
 
-private:
+  private:
     enum class Outcome : std::uint8_t { ok, exception, timeout, crc, other, link_down };
     struct Device {
         DeviceSettings settings;
@@ -49,7 +49,7 @@ private:
     void poll(Device& d, std::size_t block);
     void on_failure(Device& d, std::int64_t now);
     void deliver(Device& d, const Block& b, const std::uint16_t* regs, Status status, std::uint8_t exception,
-                 std::int64_t t_ns);
+                 std::int64_t t_ns, std::int64_t t_request_ns = 0);
     void run_writes();
     Outcome write(Device& d, const WriteCommand& command);
     void count(Device& d, Outcome outcome);
@@ -67,6 +67,10 @@ private:
     bool connected_ = false;
     bool ever_connected_ = false;
     std::atomic<bool> stopping_{false};
+    std::atomic<bool> realtime_ok_{false};
+
+  public:
+    bool realtime() const { return realtime_ok_; }
 };
 
 std::int64_t monotonic_ns();

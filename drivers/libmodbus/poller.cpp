@@ -20,7 +20,8 @@ tl::expected<std::uint32_t, std::string> ModbusPoller::add_device(DeviceSettings
     if (settings.map.empty()) return tl::unexpected("device '" + settings.name + "' has no registers");
     if (settings.slave < 0 || settings.slave > 247)
         return tl::unexpected("device '" + settings.name + "': slave id must be 0..247");
-    if (settings.period_ms == 0) return tl::unexpected("device '" + settings.name + "': period_ms must be > 0");
+    if (settings.period_ms == 0)
+        return tl::unexpected("device '" + settings.name + "': period_ms must be > 0");
     auto blocks = plan_blocks(settings.map, settings.period_ms, settings.limits);
     if (!blocks) return tl::unexpected("device '" + settings.name + "': " + blocks.error());
     LinkWorker* worker = nullptr;
@@ -54,13 +55,15 @@ std::vector<SpscQueue<PollResult>*> ModbusPoller::queues() {
     return out;
 }
 
-tl::expected<void, std::string> ModbusPoller::write(std::uint32_t device, std::string_view name, double value) {
+tl::expected<void, std::string> ModbusPoller::write(std::uint32_t device, std::string_view name,
+                                                    double value) {
     if (device >= devices_.size()) return tl::unexpected(std::string("no such device"));
     const auto& ref = devices_[device];
     const auto& map = ref.worker->settings(ref.local).map;
     for (std::uint32_t i = 0; i < map.size(); ++i) {
         if (map[i].name != name) continue;
-        if (map[i].table == Table::input || map[i].table == Table::discrete || map[i].type == ValueType::string)
+        if (map[i].table == Table::input || map[i].table == Table::discrete ||
+            map[i].type == ValueType::string)
             return tl::unexpected("'" + std::string(name) + "' is not writable");
         if (!ref.worker->enqueue_write({ref.local, i, value}))
             return tl::unexpected(std::string("write queue full"));
@@ -75,6 +78,8 @@ DeviceCounters ModbusPoller::counters(std::uint32_t device) const {
 const DeviceSettings& ModbusPoller::device(std::uint32_t device) const {
     return devices_.at(device).worker->settings(devices_.at(device).local);
 }
-std::size_t ModbusPoller::device_count() const { return devices_.size(); }
+std::size_t ModbusPoller::device_count() const {
+    return devices_.size();
+}
 
 }  // namespace hilgate::modbus

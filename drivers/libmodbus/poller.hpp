@@ -7,8 +7,8 @@
 // Per device: slave id, default period (per-entry period_ms overrides), block merging, response and byte
 // timeouts, retries. Timeouts, CRC errors and exception responses are counted per device; after `stale_after`
 // failed polls in a row the device is marked stale (its values are delivered once with Status::stale), and it
-// is retried with exponential backoff (a TCP connection is closed and re-opened) while other devices keep their
-// schedule.
+// is retried with exponential backoff (a TCP connection is closed and re-opened) while other devices keep
+// their schedule.
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -16,8 +16,8 @@
 #include <string_view>
 #include <vector>
 
-#include <tl/expected.hpp>
 #include <unistd.h>
+#include <tl/expected.hpp>
 
 #include "drivers/libmodbus/link.hpp"
 #include "drivers/libmodbus/spsc_queue.hpp"
@@ -37,6 +37,7 @@ struct DeviceSettings {
     int stale_after = 3;  // failed polls in a row
     std::uint32_t backoff_min_ms = 250, backoff_max_ms = 8000;
     bool write_multiple = false;  // FC 15/16 even for one coil/register (some devices refuse FC 5/6)
+    int realtime_priority = 0;    // SCHED_FIFO priority for the link's worker (1..99; 0 = normal scheduling)
     BlockLimits limits;
     std::vector<MapEntry> map;
 };
@@ -48,7 +49,8 @@ struct PollResult {
     double value = 0;
     Status status = Status::ok;
     std::uint8_t exception_code = 0;  // with Status::exception
-    std::int64_t t_capture_ns = 0;
+    std::int64_t t_capture_ns = 0;    // when the response was complete
+    std::int64_t t_request_ns = 0;    // when the request went out (its jitter is the schedule's own)
 };
 
 struct DeviceCounters {
@@ -65,7 +67,7 @@ struct DeviceCounters {
 class LinkWorker;
 
 class ModbusPoller {
-public:
+  public:
     explicit ModbusPoller(std::size_t queue_capacity = 4096);
     ~ModbusPoller();
     ModbusPoller(const ModbusPoller&) = delete;
@@ -91,14 +93,15 @@ public:
         return count;
     }
 
-    // Queues a write (FC 5/6/15/16; bit fields read-modify-write) for the device's worker. Single caller thread.
+    // Queues a write (FC 5/6/15/16; bit fields read-modify-write) for the device's worker. Single caller
+    // thread.
     tl::expected<void, std::string> write(std::uint32_t device, std::string_view name, double value);
 
     DeviceCounters counters(std::uint32_t device) const;
     const DeviceSettings& device(std::uint32_t device) const;
     std::size_t device_count() const;
 
-private:
+  private:
     std::vector<SpscQueue<PollResult>*> queues();
 
     std::size_t queue_capacity_;

@@ -3,8 +3,8 @@
 #include <poll.h>
 #include <sys/eventfd.h>
 
-#include <cerrno>
 #include <modbus/modbus.h>
+#include <cerrno>
 
 #include "drivers/libmodbus/tcp_server_loop.hpp"
 
@@ -79,7 +79,8 @@ std::optional<double> ModbusServer::get(std::string_view name) const {
     if (!i) return std::nullopt;
     const MapEntry& e = map_[*i];
     const std::lock_guard lock(mutex_);
-    const auto value = decode(e, image_.table(e.table).at(e.address, std::max<std::uint16_t>(register_count(e), 1)));
+    const auto value =
+        decode(e, image_.table(e.table).at(e.address, std::max<std::uint16_t>(register_count(e), 1)));
     if (!value) return std::nullopt;
     return *value;
 }
@@ -107,7 +108,8 @@ ModbusServer::Served ModbusServer::serve(std::span<const std::uint8_t> pdu, PduB
             return served;
         }
         if (faults_.exception_code != 0 && !pdu.empty()) {
-            served.reply = exception_reply(pdu[0] & 0x7Fu, static_cast<ExceptionCode>(faults_.exception_code), out);
+            served.reply =
+                exception_reply(pdu[0] & 0x7Fu, static_cast<ExceptionCode>(faults_.exception_code), out);
         } else {
             served.reply = handle_request(pdu, image_, out);
         }
@@ -127,12 +129,14 @@ void ModbusServer::notify_written(const Reply& reply) {
     for (std::uint32_t i = 0; i < map_.size(); ++i) {
         const MapEntry& e = map_[i];
         const std::uint32_t n = std::max<std::uint16_t>(register_count(e), 1);
-        if (e.table != reply.write_table || e.address + n <= lo || e.address >= hi || e.type == ValueType::string)
+        if (e.table != reply.write_table || e.address + n <= lo || e.address >= hi ||
+            e.type == ValueType::string)
             continue;
         double value = 0;
         {
             const std::lock_guard lock(mutex_);
-            value = decode(e, image_.table(e.table).at(e.address, static_cast<std::uint16_t>(n))).value_or(0.0);
+            value =
+                decode(e, image_.table(e.table).at(e.address, static_cast<std::uint16_t>(n))).value_or(0.0);
         }
         const std::lock_guard push(written_push_);
         if (written_.push(WrittenValue{i, value})) {
@@ -143,7 +147,8 @@ void ModbusServer::notify_written(const Reply& reply) {
         }
     }
     const std::uint64_t one = 1;
-    if (any) [[maybe_unused]] auto n = ::write(written_fd_, &one, sizeof one);
+    if (any) [[maybe_unused]]
+        auto n = ::write(written_fd_, &one, sizeof one);
 }
 
 tl::expected<void, std::string> ModbusServer::start_rtu(const RtuSlaveSettings& settings) {
@@ -174,7 +179,8 @@ void ModbusServer::rtu_loop(modbus_t* ctx, int slave) {
             continue;
         }
         if (rc < 4) continue;
-        const Served served = serve(std::span<const std::uint8_t>(adu + 1, static_cast<std::size_t>(rc - 3)), out);
+        const Served served =
+            serve(std::span<const std::uint8_t>(adu + 1, static_cast<std::size_t>(rc - 3)), out);
         if (served.reply.length == 0 || adu[0] == MODBUS_BROADCAST_ADDRESS) continue;
         if (served.delay_ms) {
             pollfd p{stop_fd_, POLLIN, 0};
@@ -182,8 +188,8 @@ void ModbusServer::rtu_loop(modbus_t* ctx, int slave) {
         }
         std::array<std::uint8_t, kMaxRtuAdu> frame{};
         if (served.corrupt_crc) {
-            const std::size_t n = rtu_response(static_cast<std::uint8_t>(slave), std::span(out).first(served.reply.length),
-                                               frame, true);
+            const std::size_t n = rtu_response(static_cast<std::uint8_t>(slave),
+                                               std::span(out).first(served.reply.length), frame, true);
             [[maybe_unused]] auto w = ::write(modbus_get_socket(ctx), frame.data(), n);
             const std::lock_guard lock(mutex_);
             ++counters_.corrupted;

@@ -18,8 +18,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include <tl/expected.hpp>
 #include <unistd.h>
+#include <tl/expected.hpp>
 
 #include "drivers/libmodbus/link.hpp"
 #include "drivers/libmodbus/spsc_queue.hpp"
@@ -65,7 +65,7 @@ struct WrittenValue {
 };
 
 class ModbusServer {
-public:
+  public:
     explicit ModbusServer(std::vector<MapEntry> map);
     ~ModbusServer();
     ModbusServer(const ModbusServer&) = delete;
@@ -111,7 +111,7 @@ public:
     };
     Served serve(std::span<const std::uint8_t> pdu, PduBuffer& out);
 
-private:
+  private:
     friend class TcpServerLoop;
     void notify_written(const Reply& reply);
     void rtu_loop(modbus_t* ctx, int slave);

@@ -10,7 +10,7 @@ namespace hilgate::modbus {
 
 template <class T>
 class SpscQueue {
-public:
+  public:
     explicit SpscQueue(std::size_t capacity) : slots_(capacity + 1) {}
 
     bool push(const T& item) {
@@ -30,7 +30,7 @@ public:
     }
     std::size_t capacity() const { return slots_.size() - 1; }
 
-private:
+  private:
     std::vector<T> slots_;
     alignas(64) std::atomic<std::size_t> head_{0};
     alignas(64) std::atomic<std::size_t> tail_{0};

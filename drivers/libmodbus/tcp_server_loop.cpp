@@ -7,9 +7,9 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <modbus/modbus.h>
 #include <algorithm>
 #include <cerrno>
-#include <modbus/modbus.h>
 
 #include "drivers/libmodbus/server.hpp"
 
@@ -20,7 +20,10 @@ constexpr std::uint64_t kListenTag = 0, kStopTag = 1;
 }
 
 TcpServerLoop::TcpServerLoop(ModbusServer& server, int listen_fd, int stop_fd, int max_clients)
-    : server_(server), listen_fd_(listen_fd), stop_fd_(stop_fd), epoll_fd_(epoll_create1(EPOLL_CLOEXEC)),
+    : server_(server),
+      listen_fd_(listen_fd),
+      stop_fd_(stop_fd),
+      epoll_fd_(epoll_create1(EPOLL_CLOEXEC)),
       max_clients_(max_clients) {
     epoll_event ev{EPOLLIN, {.u64 = kListenTag}};
     epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, listen_fd_, &ev);
@@ -37,7 +40,8 @@ TcpServerLoop::~TcpServerLoop() {
 void TcpServerLoop::run() {
     std::array<epoll_event, 64> events{};
     for (;;) {
-        const int n = epoll_wait(epoll_fd_, events.data(), static_cast<int>(events.size()), next_timeout_ms());
+        const int n =
+            epoll_wait(epoll_fd_, events.data(), static_cast<int>(events.size()), next_timeout_ms());
         if (n < 0 && errno != EINTR) return;
         for (int i = 0; i < n; ++i) {
             const std::uint64_t tag = events[static_cast<std::size_t>(i)].data.u64;
@@ -113,7 +117,8 @@ void TcpServerLoop::pump(Client& c) {
         if (!request) break;
         const auto served = server_.serve(request->pdu, pdu);
         if (served.reply.length == 0) continue;
-        c.out_len = tcp_response(request->transaction, request->unit, std::span(pdu).first(served.reply.length), c.out);
+        c.out_len = tcp_response(request->transaction, request->unit,
+                                 std::span(pdu).first(served.reply.length), c.out);
         c.out_sent = 0;
         if (served.delay_ms) {
             c.delayed = true;

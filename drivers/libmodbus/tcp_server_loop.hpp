@@ -12,12 +12,12 @@ namespace hilgate::modbus {
 class ModbusServer;
 
 class TcpServerLoop {
-public:
+  public:
     TcpServerLoop(ModbusServer& server, int listen_fd, int stop_fd, int max_clients);
     ~TcpServerLoop();
     void run();
 
-private:
+  private:
     using Clock = std::chrono::steady_clock;
     struct Client {
         int fd = -1;

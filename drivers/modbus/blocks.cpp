@@ -8,15 +8,20 @@ namespace hilgate::modbus {
 
 std::uint8_t read_function(Table table) {
     switch (table) {
-        case Table::coil: return 1;
-        case Table::discrete: return 2;
-        case Table::input: return 4;
-        default: return 3;
+        case Table::coil:
+            return 1;
+        case Table::discrete:
+            return 2;
+        case Table::input:
+            return 4;
+        default:
+            return 3;
     }
 }
 
 tl::expected<std::vector<Block>, std::string> plan_blocks(std::span<const MapEntry> map,
-                                                          std::uint32_t default_period_ms, BlockLimits limits) {
+                                                          std::uint32_t default_period_ms,
+                                                          BlockLimits limits) {
     auto period = [&](const MapEntry& e) { return e.period_ms ? e.period_ms : default_period_ms; };
     auto width = [](const MapEntry& e) { return std::max<std::uint32_t>(register_count(e), 1); };
     std::vector<std::uint32_t> order(map.size());

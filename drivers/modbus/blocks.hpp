@@ -14,7 +14,7 @@ namespace hilgate::modbus {
 struct Block {
     Table table = Table::holding;
     std::uint16_t address = 0;
-    std::uint16_t count = 0;    // registers or bits in the request
+    std::uint16_t count = 0;  // registers or bits in the request
     std::uint32_t period_ms = 0;
     std::vector<std::uint32_t> entries;  // indices into the map, in address order
 };
@@ -28,8 +28,8 @@ struct BlockLimits {
 // Function code that reads a table (1, 2, 4, 3).
 std::uint8_t read_function(Table table);
 
-// Blocks sorted by (period, table, address). Entries with period 0 get `default_period_ms`. Overlapping entries
-// share a block; an entry wider than one request is an error.
+// Blocks sorted by (period, table, address). Entries with period 0 get `default_period_ms`. Overlapping
+// entries share a block; an entry wider than one request is an error.
 tl::expected<std::vector<Block>, std::string> plan_blocks(std::span<const MapEntry> map,
                                                           std::uint32_t default_period_ms,
                                                           BlockLimits limits = {});

@@ -26,10 +26,10 @@ struct TcpRequest {
 
 enum class FrameError : std::uint8_t { bad_protocol_id, bad_length };
 
-// Accumulates a TCP byte stream and cuts it into requests. On a FrameError the stream cannot be resynchronised:
-// the connection must be closed.
+// Accumulates a TCP byte stream and cuts it into requests. On a FrameError the stream cannot be
+// resynchronised: the connection must be closed.
 class MbapFramer {
-public:
+  public:
     // Free space to receive into; call commit(n) after n bytes arrived.
     std::span<std::uint8_t> space() { return std::span(buffer_).subspan(fill_); }
     void commit(std::size_t n) { fill_ += n; }
@@ -37,7 +37,7 @@ public:
     std::optional<TcpRequest> next(std::optional<FrameError>& error);
     std::size_t buffered() const { return fill_ - start_; }
 
-private:
+  private:
     std::array<std::uint8_t, 2 * kMaxTcpAdu> buffer_{};
     std::size_t fill_ = 0;
     std::size_t start_ = 0;

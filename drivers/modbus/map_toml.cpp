@@ -1,7 +1,7 @@
 #include "drivers/modbus/map_toml.hpp"
 
-#include <set>
 #include <toml++/toml.h>
+#include <set>
 
 namespace hilgate::modbus {
 
@@ -30,9 +30,9 @@ struct Parser {
     }
 
     void check_keys(const toml::table& t) const {
-        static const std::set<std::string_view> kKnown{"name",   "table", "address", "type", "order", "scale",
-                                                       "offset", "unit",  "bit",     "width", "length",
-                                                       "period_ms", "schedule"};
+        static const std::set<std::string_view> kKnown{"name",   "table",     "address", "type", "order",
+                                                       "scale",  "offset",    "unit",    "bit",  "width",
+                                                       "length", "period_ms", "schedule"};
         for (const auto& [key, node] : t)
             if (!kKnown.contains(key.str())) fail(node, "unknown key '" + std::string(key.str()) + "'");
     }
@@ -55,9 +55,10 @@ struct Parser {
         const auto address = *get<std::int64_t>(t, "address", true);
         if (address < 0 || address > 65535) fail(*t.get("address"), "address must be 0..65535");
         e.address = static_cast<std::uint16_t>(address);
-        const auto type = parse_value_type(get<std::string>(t, "type").value_or(
-            is_bit_table(e.table) ? "bool" : "u16"));
-        if (!type) fail(*t.get("type"), "type must be bool, u16, i16, u32, i32, f32, u64, i64, f64, bits or string");
+        const auto type =
+            parse_value_type(get<std::string>(t, "type").value_or(is_bit_table(e.table) ? "bool" : "u16"));
+        if (!type)
+            fail(*t.get("type"), "type must be bool, u16, i16, u32, i32, f32, u64, i64, f64, bits or string");
         e.type = *type;
         if (is_bit_table(e.table) != (e.type == ValueType::boolean))
             fail(t, "coil and discrete tables hold type \"bool\", registers hold the other types");
@@ -79,7 +80,8 @@ struct Parser {
         const auto period = get<std::int64_t>(t, "period_ms").value_or(0);
         if (period < 0 || period > 3600000) fail(*t.get("period_ms"), "period_ms must be 0..3600000");
         e.period_ms = static_cast<std::uint32_t>(period);
-        if (address + std::max<int>(register_count(e), 1) > 65536) fail(t, "register runs past address 65535");
+        if (address + std::max<int>(register_count(e), 1) > 65536)
+            fail(t, "register runs past address 65535");
         return e;
     }
 };
@@ -87,13 +89,13 @@ struct Parser {
 }  // namespace
 
 tl::expected<std::vector<MapEntry>, MapError> parse_register_map(std::string_view toml_text,
-                                                                  std::string_view source) {
+                                                                 std::string_view source) {
     toml::table root;
     try {
         root = toml::parse(toml_text, source);
     } catch (const toml::parse_error& e) {
-        return tl::unexpected(
-            MapError{std::string(source), static_cast<int>(e.source().begin.line), std::string(e.description())});
+        return tl::unexpected(MapError{std::string(source), static_cast<int>(e.source().begin.line),
+                                       std::string(e.description())});
     }
     std::vector<MapEntry> map;
     const Parser parser{source};

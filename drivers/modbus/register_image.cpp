@@ -6,13 +6,19 @@ namespace hilgate::modbus {
 
 TableImage& RegisterImage::table(Table t) {
     switch (t) {
-        case Table::coil: return coils;
-        case Table::discrete: return discretes;
-        case Table::input: return inputs;
-        default: return holdings;
+        case Table::coil:
+            return coils;
+        case Table::discrete:
+            return discretes;
+        case Table::input:
+            return inputs;
+        default:
+            return holdings;
     }
 }
-const TableImage& RegisterImage::table(Table t) const { return const_cast<RegisterImage*>(this)->table(t); }
+const TableImage& RegisterImage::table(Table t) const {
+    return const_cast<RegisterImage*>(this)->table(t);
+}
 
 RegisterImage image_for(std::span<const MapEntry> map, std::uint16_t spare) {
     RegisterImage image;

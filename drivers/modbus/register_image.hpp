@@ -10,8 +10,8 @@
 namespace hilgate::modbus {
 
 struct TableImage {
-    std::uint16_t start = 0;             // first protocol address held
-    std::vector<std::uint16_t> values;   // registers, or one 0/1 per bit for coil/discrete tables
+    std::uint16_t start = 0;            // first protocol address held
+    std::vector<std::uint16_t> values;  // registers, or one 0/1 per bit for coil/discrete tables
 
     // True when [address, address + count) lies inside the table (count >= 1).
     bool holds(std::uint32_t address, std::uint32_t count) const {

@@ -9,19 +9,28 @@ namespace hilgate::modbus {
 
 namespace {
 
-constexpr std::uint16_t swap_bytes(std::uint16_t w) { return static_cast<std::uint16_t>(w << 8 | w >> 8); }
-constexpr bool swaps_words(WordOrder o) { return o == WordOrder::cdab || o == WordOrder::dcba; }
-constexpr bool swaps_bytes(WordOrder o) { return o == WordOrder::badc || o == WordOrder::dcba; }
+constexpr std::uint16_t swap_bytes(std::uint16_t w) {
+    return static_cast<std::uint16_t>(w << 8 | w >> 8);
+}
+constexpr bool swaps_words(WordOrder o) {
+    return o == WordOrder::cdab || o == WordOrder::dcba;
+}
+constexpr bool swaps_bytes(WordOrder o) {
+    return o == WordOrder::badc || o == WordOrder::dcba;
+}
 
 std::uint16_t words_of(ValueType type) {
     switch (type) {
         case ValueType::u32:
         case ValueType::i32:
-        case ValueType::f32: return 2;
+        case ValueType::f32:
+            return 2;
         case ValueType::u64:
         case ValueType::i64:
-        case ValueType::f64: return 4;
-        default: return 1;
+        case ValueType::f64:
+            return 4;
+        default:
+            return 1;
     }
 }
 
@@ -31,13 +40,20 @@ struct Range {
 };
 Range range_of(ValueType type) {
     switch (type) {
-        case ValueType::u16: return {0.0, 65536.0};
-        case ValueType::i16: return {-32768.0, 32768.0};
-        case ValueType::u32: return {0.0, 4294967296.0};
-        case ValueType::i32: return {-2147483648.0, 2147483648.0};
-        case ValueType::u64: return {0.0, 18446744073709551616.0};
-        case ValueType::i64: return {-9223372036854775808.0, 9223372036854775808.0};
-        default: return {0.0, 0.0};
+        case ValueType::u16:
+            return {0.0, 65536.0};
+        case ValueType::i16:
+            return {-32768.0, 32768.0};
+        case ValueType::u32:
+            return {0.0, 4294967296.0};
+        case ValueType::i32:
+            return {-2147483648.0, 2147483648.0};
+        case ValueType::u64:
+            return {0.0, 18446744073709551616.0};
+        case ValueType::i64:
+            return {-9223372036854775808.0, 9223372036854775808.0};
+        default:
+            return {0.0, 0.0};
     }
 }
 
@@ -52,12 +68,18 @@ tl::expected<std::uint64_t, CodecError> integer_raw(ValueType type, double raw) 
 
 double raw_value(ValueType type, std::uint64_t raw) {
     switch (type) {
-        case ValueType::i16: return static_cast<std::int16_t>(raw);
-        case ValueType::i32: return static_cast<std::int32_t>(raw);
-        case ValueType::i64: return static_cast<double>(static_cast<std::int64_t>(raw));
-        case ValueType::f32: return std::bit_cast<float>(static_cast<std::uint32_t>(raw));
-        case ValueType::f64: return std::bit_cast<double>(raw);
-        default: return static_cast<double>(raw);
+        case ValueType::i16:
+            return static_cast<std::int16_t>(raw);
+        case ValueType::i32:
+            return static_cast<std::int32_t>(raw);
+        case ValueType::i64:
+            return static_cast<double>(static_cast<std::int64_t>(raw));
+        case ValueType::f32:
+            return std::bit_cast<float>(static_cast<std::uint32_t>(raw));
+        case ValueType::f64:
+            return std::bit_cast<double>(raw);
+        default:
+            return static_cast<double>(raw);
     }
 }
 
@@ -75,7 +97,9 @@ tl::expected<void, CodecError> encode_bits(const MapEntry& e, double raw, std::s
 
 }  // namespace
 
-bool is_bit_table(Table table) { return table == Table::coil || table == Table::discrete; }
+bool is_bit_table(Table table) {
+    return table == Table::coil || table == Table::discrete;
+}
 
 std::uint16_t register_count(const MapEntry& entry) {
     if (entry.type == ValueType::string) return entry.string_registers;
@@ -106,17 +130,23 @@ tl::expected<void, CodecError> encode(const MapEntry& e, double value, std::span
     if (e.type == ValueType::string) return tl::unexpected(CodecError::not_numeric);
     const std::uint16_t n = register_count(e);
     if (dest.size() < n) return tl::unexpected(CodecError::short_input);
-    const double raw = (value - e.offset) / (e.scale == 0.0 ? 1.0 : e.scale);
+    const double shifted = e.offset == 0.0 ? value : value - e.offset;
+    const double raw = shifted / (e.scale == 0.0 ? 1.0 : e.scale);
     switch (e.type) {
-        case ValueType::boolean: dest[0] = raw != 0.0 ? 1 : 0; return {};
-        case ValueType::bits: return encode_bits(e, raw, dest);
+        case ValueType::boolean:
+            dest[0] = raw != 0.0 ? 1 : 0;
+            return {};
+        case ValueType::bits:
+            return encode_bits(e, raw, dest);
         case ValueType::f32: {
             if (std::isfinite(raw) && std::fabs(raw) > 3.4028234663852886e38)
                 return tl::unexpected(CodecError::out_of_range);
             put_words(std::bit_cast<std::uint32_t>(static_cast<float>(raw)), dest.first(n), e.order);
             return {};
         }
-        case ValueType::f64: put_words(std::bit_cast<std::uint64_t>(raw), dest.first(n), e.order); return {};
+        case ValueType::f64:
+            put_words(std::bit_cast<std::uint64_t>(raw), dest.first(n), e.order);
+            return {};
         default: {
             auto bits = integer_raw(e.type, raw);
             if (!bits) return tl::unexpected(bits.error());
@@ -140,7 +170,10 @@ tl::expected<double, CodecError> decode(const MapEntry& e, std::span<const std::
     } else {
         raw = raw_value(e.type, get_words(src.first(n), e.order));
     }
-    return raw * e.scale + e.offset;
+    // Adding a zero offset would turn -0.0 into +0.0, which then no longer encodes back to the same
+    // registers.
+    const double scaled = raw * e.scale;
+    return e.offset == 0.0 ? scaled : scaled + e.offset;
 }
 
 tl::expected<void, CodecError> encode_string(const MapEntry& e, std::string_view text,
@@ -174,7 +207,7 @@ std::string_view to_string(Table t) {
     return names[static_cast<std::size_t>(t)];
 }
 std::string_view to_string(ValueType t) {
-    constexpr std::array<std::string_view, 11> names{"bool", "u16", "i16", "u32", "i32",   "f32",
+    constexpr std::array<std::string_view, 11> names{"bool", "u16", "i16", "u32",  "i32",   "f32",
                                                      "u64",  "i64", "f64", "bits", "string"};
     return names[static_cast<std::size_t>(t)];
 }

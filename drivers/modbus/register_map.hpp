@@ -20,14 +20,15 @@ enum class ValueType : std::uint8_t { boolean, u16, i16, u32, i32, f32, u64, i64
 // swaps apply to all four registers (CDAB = least significant register first).
 enum class WordOrder : std::uint8_t { abcd, cdab, badc, dcba };
 
-// Per-value health as the bridge sees it; the client sets it per poll, the server publishes it in status words.
+// Per-value health as the bridge sees it; the client sets it per poll, the server publishes it in status
+// words.
 enum class Status : std::uint8_t { ok, stale, timeout, exception, crc_error, decode_error, not_polled };
 
 enum class CodecError : std::uint8_t {
-    short_input,    // fewer registers than the type needs
-    out_of_range,   // the value does not fit the type after scale/offset (never wrapped silently)
-    not_a_number,   // NaN or infinity for an integer type
-    not_numeric,    // strings are not doubles: use encode_string/decode_string
+    short_input,   // fewer registers than the type needs
+    out_of_range,  // the value does not fit the type after scale/offset (never wrapped silently)
+    not_a_number,  // NaN or infinity for an integer type
+    not_numeric,   // strings are not doubles: use encode_string/decode_string
 };
 
 struct MapEntry {
@@ -39,17 +40,19 @@ struct MapEntry {
     double scale = 1.0;
     double offset = 0.0;
     std::string unit;
-    std::uint8_t bit_offset = 0;        // bits: first bit inside the register (0 = LSB)
-    std::uint8_t bit_width = 1;         // bits: 1..16
-    std::uint16_t string_registers = 0; // string: registers reserved (2 chars each, first char in the high byte)
-    std::uint32_t period_ms = 0;        // client poll period; 0 = the device's default
+    std::uint8_t bit_offset = 0;  // bits: first bit inside the register (0 = LSB)
+    std::uint8_t bit_width = 1;   // bits: 1..16
+    std::uint16_t string_registers =
+        0;                        // string: registers reserved (2 chars each, first char in the high byte)
+    std::uint32_t period_ms = 0;  // client poll period; 0 = the device's default
 };
 
 // Registers (or bits, for coil/discrete tables) the entry occupies.
 std::uint16_t register_count(const MapEntry& entry);
 bool is_bit_table(Table table);
 
-// Raw integer/float <-> registers in a word order; `words` is 1, 2 or 4 registers. Exposed for tests and tools.
+// Raw integer/float <-> registers in a word order; `words` is 1, 2 or 4 registers. Exposed for tests and
+// tools.
 void put_words(std::uint64_t raw, std::span<std::uint16_t> dest, WordOrder order);
 std::uint64_t get_words(std::span<const std::uint16_t> src, WordOrder order);
 
@@ -60,7 +63,8 @@ tl::expected<double, CodecError> decode(const MapEntry& entry, std::span<const s
 // Strings: ASCII, two characters per register, padded with NUL; decode stops at the first NUL.
 tl::expected<void, CodecError> encode_string(const MapEntry& entry, std::string_view text,
                                              std::span<std::uint16_t> dest);
-tl::expected<std::string, CodecError> decode_string(const MapEntry& entry, std::span<const std::uint16_t> src);
+tl::expected<std::string, CodecError> decode_string(const MapEntry& entry,
+                                                    std::span<const std::uint16_t> src);
 
 std::string_view to_string(Table table);
 std::string_view to_string(ValueType type);

@@ -91,14 +91,20 @@ Reply exception_reply(std::uint8_t function_code, ExceptionCode code, PduBuffer&
 Reply handle_request(std::span<const std::uint8_t> pdu, RegisterImage& image, PduBuffer& out) {
     if (pdu.empty()) return Reply{};
     switch (pdu[0]) {
-        case 1: return read_bits(pdu, image.coils, out);
-        case 2: return read_bits(pdu, image.discretes, out);
-        case 3: return read_registers(pdu, image.holdings, out);
-        case 4: return read_registers(pdu, image.inputs, out);
+        case 1:
+            return read_bits(pdu, image.coils, out);
+        case 2:
+            return read_bits(pdu, image.discretes, out);
+        case 3:
+            return read_registers(pdu, image.holdings, out);
+        case 4:
+            return read_registers(pdu, image.inputs, out);
         case 5:
-        case 6: return write_single(pdu, image, out);
+        case 6:
+            return write_single(pdu, image, out);
         case 15:
-        case 16: return write_multiple(pdu, image, out);
+        case 16:
+            return write_multiple(pdu, image, out);
         default:
             // An exception response to an exception function code would be ambiguous; clamp to 7 bits.
             return exception_reply(pdu[0] & 0x7Fu, ExceptionCode::illegal_function, out);

@@ -50,7 +50,8 @@ TEST_CASE("64-bit values: CDAB puts the least significant register first, BADC s
     CHECK(regs == std::array<std::uint16_t, 4>{0, 0, 0, 0x3FF0});
     REQUIRE(encode(entry(ValueType::f64, WordOrder::badc), 1.0, regs));
     CHECK(regs == std::array<std::uint16_t, 4>{0xF03F, 0, 0, 0});
-    REQUIRE(encode(entry(ValueType::u64, WordOrder::dcba), static_cast<double>(0x0102030405060000ULL), regs));  // exact in a double
+    REQUIRE(encode(entry(ValueType::u64, WordOrder::dcba), static_cast<double>(0x0102030405060000ULL),
+                   regs));  // exact in a double
     CHECK(regs == std::array<std::uint16_t, 4>{0x0000, 0x0605, 0x0403, 0x0201});
     const std::array<std::uint16_t, 4> wire{0xFFFF, 0xFFFF, 0xFFFF, 0xFFFE};
     CHECK(decode(entry(ValueType::i64), wire).value() == -2.0);
@@ -72,9 +73,11 @@ TEST_CASE("integers are two's complement, scaled, and never wrap") {
     CHECK(decode(alt, regs).value() == doctest::Approx(35000.0));
     const std::array<std::uint16_t, 2> minus_one{0xFFFF, 0xFFFF};
     CHECK(decode(entry(ValueType::i32), minus_one).value() == -1.0);
-    CHECK(decode(entry(ValueType::u32, WordOrder::cdab), std::array<std::uint16_t, 2>{0x0001, 0x0002}).value() ==
-          0x00020001);
+    CHECK(decode(entry(ValueType::u32, WordOrder::cdab), std::array<std::uint16_t, 2>{0x0001, 0x0002})
+              .value() == 0x00020001);
     CHECK(decode(entry(ValueType::u32), std::array<std::uint16_t, 1>{1}).error() == CodecError::short_input);
+    // -0.0f (0x80000000) keeps its sign through a zero offset (found by the fuzzer).
+    CHECK(std::signbit(decode(entry(ValueType::f32), std::array<std::uint16_t, 2>{0x8000, 0x0000}).value()));
 }
 
 TEST_CASE("bit fields change only their own bits; booleans are 0/1") {
@@ -122,15 +125,17 @@ address = 0
     CHECK((*map)[0].order == WordOrder::cdab);
     CHECK((*map)[0].address == 10);
     CHECK((*map)[1].type == ValueType::boolean);
-    const auto bad = parse_register_map("[[register]]\nname = \"a\"\ntable = \"holding\"\naddress = 70000\n", "m.toml");
+    const auto bad =
+        parse_register_map("[[register]]\nname = \"a\"\ntable = \"holding\"\naddress = 70000\n", "m.toml");
     REQUIRE(!bad);
     CHECK(bad.error().what() == "m.toml:4: address must be 0..65535");
-    const auto coil_float =
-        parse_register_map("[[register]]\nname = \"a\"\ntable = \"coil\"\naddress = 1\ntype = \"f32\"\n", "m.toml");
+    const auto coil_float = parse_register_map(
+        "[[register]]\nname = \"a\"\ntable = \"coil\"\naddress = 1\ntype = \"f32\"\n", "m.toml");
     REQUIRE(!coil_float);
     CHECK(coil_float.error().line == 1);
     const auto dup = parse_register_map(
-        "[[register]]\nname='a'\ntable='holding'\naddress=1\n[[register]]\nname='a'\ntable='holding'\naddress=2\n",
+        "[[register]]\nname='a'\ntable='holding'\naddress=1\n[[register]]\nname='a'\ntable='holding'"
+        "\naddress=2\n",
         "m.toml");
     REQUIRE(!dup);
     CHECK(dup.error().line == 5);

@@ -11,7 +11,8 @@
 using namespace hilgate::modbus;
 
 namespace {
-MapEntry reg(std::string name, Table table, std::uint16_t address, ValueType type, std::uint32_t period_ms = 0) {
+MapEntry reg(std::string name, Table table, std::uint16_t address, ValueType type,
+             std::uint32_t period_ms = 0) {
     MapEntry e;
     e.name = std::move(name);
     e.table = table;
@@ -45,7 +46,9 @@ TEST_CASE("FC3 reads registers big-endian with a byte count") {
 TEST_CASE("addresses outside the map, bad counts and unknown functions get the spec's exception codes") {
     RegisterImage image = small_image();
     PduBuffer out{};
-    const auto run = [&](std::vector<std::uint8_t> req) { return bytes(out, handle_request(req, image, out)); };
+    const auto run = [&](std::vector<std::uint8_t> req) {
+        return bytes(out, handle_request(req, image, out));
+    };
     CHECK(run({0x03, 0x00, 0x63, 0x00, 0x01}) == std::vector<std::uint8_t>{0x83, 0x02});  // below the map
     CHECK(run({0x03, 0x00, 0x67, 0x00, 0x02}) == std::vector<std::uint8_t>{0x83, 0x02});  // runs past the end
     CHECK(run({0x03, 0x00, 0x64, 0x00, 0x00}) == std::vector<std::uint8_t>{0x83, 0x03});  // zero count
@@ -104,12 +107,12 @@ TEST_CASE("CRC-16/MODBUS of the spec's example request 01 03 00 00 00 0A is 0xCD
 
 TEST_CASE("the MBAP framer cuts by the length field, across partial reads and back-to-back frames") {
     MbapFramer framer;
-    const std::vector<std::uint8_t> two{0x00, 0x01, 0x00, 0x00, 0x00, 0x06, 0x11, 0x03, 0x00, 0x6B, 0x00, 0x03,
-                                        0x00, 0x02, 0x00, 0x00, 0x00, 0x03, 0x11, 0x2B, 0x0E};
+    const std::vector<std::uint8_t> two{0x00, 0x01, 0x00, 0x00, 0x00, 0x06, 0x11, 0x03, 0x00, 0x6B, 0x00,
+                                        0x03, 0x00, 0x02, 0x00, 0x00, 0x00, 0x03, 0x11, 0x2B, 0x0E};
     std::optional<FrameError> error;
     auto feed = [&](std::size_t from, std::size_t to) {
-        std::copy(two.begin() + static_cast<std::ptrdiff_t>(from), two.begin() + static_cast<std::ptrdiff_t>(to),
-                  framer.space().begin());
+        std::copy(two.begin() + static_cast<std::ptrdiff_t>(from),
+                  two.begin() + static_cast<std::ptrdiff_t>(to), framer.space().begin());
         framer.commit(to - from);
     };
     feed(0, 5);
