@@ -53,6 +53,7 @@ int run_engine(const config::BridgeConfig& config, const EngineOptions& options,
     if (config.bench.duration_s > 0 || options.duration_s > 0) std::cerr << " (Ctrl-C stops early)";
     std::cerr << '\n';
     for (const auto& p : e.a429_ports()) std::cerr << "  bus " << p->config().name << ": " << p->describe() << '\n';
+    for (const auto& m : e.modbus_servers()) std::cerr << "  bus " << m->config().name << ": " << m->describe() << '\n';
     e.run();
     std::cout << (tty ? "\x1b[H\x1b[2J" : "") << engine::status_table(e) << '\n';
     const auto summary = summarise(e);

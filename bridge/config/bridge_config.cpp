@@ -69,18 +69,14 @@ BusConfig parse_bus(const toml::table& t) {
     else if (kind == "modbus-server") b.kind = BusKind::modbus_server;
     else if (kind == "modbus-client") b.kind = BusKind::modbus_client;
     else fail_at(*t.get("kind"), "bus kind '" + kind + "' is not a429, can, modbus-server or modbus-client");
-    static constexpr std::string_view kSerialKeys[] = {"port", "pty", "baud", "frame", "flow", "framing",
-                                                       "label_order", "byte_order", "labels", "emulate", "readback"};
-    for (const auto& [key, node] : t) {
-        const auto k = key.str();
-        if (k == "name" || k == "kind") continue;
-        bool serial_key = false;
-        for (auto s : kSerialKeys) serial_key |= k == s;
-        if (b.kind == BusKind::a429 && !serial_key)
-            fail_at(node, "unknown key '" + std::string(k) + "' for an a429 bus (known: port, pty, baud, frame, flow, "
-                          "framing, label_order, byte_order, labels, emulate, readback)");
-        if (b.kind != BusKind::a429 && !serial_key) b.extra.insert(key, node);
+    if (b.kind != BusKind::a429) {
+        for (const auto& [key, node] : t)
+            if (key.str() != "name" && key.str() != "kind") b.extra.insert(key, node);  // read by that bus's adapter
+        return b;
     }
+    check_keys(t, {"name", "kind", "port", "pty", "baud", "frame", "flow", "framing", "label_order", "byte_order",
+                   "labels", "emulate", "readback"},
+               "an a429 bus");
     b.port = get<std::string>(t, "port").value_or("");
     b.pty = get<std::string>(t, "pty").value_or("");
     b.baud = static_cast<int>(get<std::int64_t>(t, "baud").value_or(b.baud));

@@ -72,6 +72,8 @@ public:
     // Emulation: transmit `value_si` for `parameter` as its input label, with bus faults.
     void emulate(std::size_t parameter, double t_s, double value_si, const WordFault& fault);
     bool emulated() const { return bus_->emulate; }
+    // Emulated words written to the virtual bus and not yet decoded back (in the pty's buffers).
+    std::uint64_t in_flight() const { return counters_.emulated_out - std::min(counters_.emulated_out, counters_.words_in); }
 
     const config::BusConfig& config() const { return *bus_; }
     const A429Counters& counters() const { return counters_; }

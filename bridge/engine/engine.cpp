@@ -52,11 +52,19 @@ Engine::Engine(const config::BridgeConfig& config, RunOptions options)
     links_.resize(n);
     history_.resize(n);
     publishers_.resize(n);
+    modbus_publishers_.resize(n);
     for (const auto& bus : config.buses) {
         if (bus.kind == config::BusKind::a429) a429_.push_back(std::make_unique<A429Port>(bus, options.open_devices));
+        else if (bus.kind == config::BusKind::modbus_server)
+            modbus_.push_back(std::make_unique<ModbusServerPort>(bus, options.open_devices));
         else throw ConfigError(bus.file, bus.line, "bus kind '" + std::string(config::to_string(bus.kind)) +
                                                        "' is not supported by the bridge yet");
     }
+    const auto modbus_of = [this](const config::Binding& b) -> ModbusServerPort* {
+        for (auto& m : modbus_)
+            if (m->config().name == b.bus) return m.get();
+        return nullptr;
+    };
     const auto port_of = [this](const config::Binding& b) -> A429Port* {
         for (auto& p : a429_)
             if (p->config().name == b.bus) return p.get();
@@ -83,12 +91,18 @@ Engine::Engine(const config::BridgeConfig& config, RunOptions options)
             }
         }
         for (const auto& b : p.publish) {
+            if (ModbusServerPort* server = modbus_of(b)) {
+                server->bind_output(i, p.name, b);
+                modbus_publishers_[i].push_back(server);
+                continue;
+            }
             A429Port* port = port_of(b);
             port->bind_output(i, b);
             publishers_[i].push_back(port);
         }
         channels_.emplace_back(p, intervals.first, intervals.second, config.bench.latency_allowance_ms * 1e-3 * speed_);
     }
+    for (auto& m : modbus_) m->start();
 }
 
 Engine::~Engine() = default;
@@ -142,6 +156,8 @@ void Engine::report_faults() {
 
 void Engine::publish(std::size_t parameter, const Decision& d) {
     for (A429Port* port : publishers_[parameter]) port->publish(parameter, d);
+    for (ModbusServerPort* server : modbus_publishers_[parameter])
+        server->publish(parameter, d, channels_[parameter].validator().health());
 }
 
 void Engine::step_models(double t_s) {
@@ -153,8 +169,20 @@ void Engine::step_models(double t_s) {
     ++model_steps_;
 }
 
+bool Engine::emulated_words_in_flight() const {
+    for (const auto& port : a429_)
+        if (port->emulated() && port->in_flight() > 0) return true;
+    return false;
+}
+
 void Engine::model_tick(std::uint64_t expirations) {
     if (expirations > 1) late_ticks_ += expirations - 1;
+    // Simulated time waits for the emulated words still in the ptys (a kernel worker moves them, and it can lag
+    // on a loaded machine): otherwise their streams would look stale. Bounded: after 200 ms it goes on.
+    if (emulated_words_in_flight() && monotonic_ns() - tick_ns_ < 200'000'000) {
+        ++held_ticks_;
+        return;
+    }
     // Real time (speed 1) catches up on missed ticks; faster-than-real-time simulation slips instead.
     const std::uint64_t steps = speed_ == 1.0 ? std::min<std::uint64_t>(expirations, 100) : 1;
     for (std::uint64_t i = 0; i < steps; ++i) step_models(models_t_s_ + model_dt_s_);

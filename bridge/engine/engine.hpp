@@ -13,6 +13,7 @@
 #include "bridge/engine/channel.hpp"
 #include "bridge/engine/event_loop.hpp"
 #include "bridge/engine/model_set.hpp"
+#include "bridge/engine/modbus_port.hpp"
 #include "bridge/engine/observer.hpp"
 #include "bridge/engine/reference_history.hpp"
 
@@ -48,10 +49,12 @@ public:
     const std::vector<Channel>& channels() const { return channels_; }
     const std::vector<HealthEvent>& events() const { return events_; }
     const std::vector<std::unique_ptr<A429Port>>& a429_ports() const { return a429_; }
+    const std::vector<std::unique_ptr<ModbusServerPort>>& modbus_servers() const { return modbus_; }
     const Campaign& campaign() const { return *campaign_; }
     bool interrupted() const { return loop_.stopped_by_signal(); }
     std::uint64_t late_ticks() const { return late_ticks_; }
     std::uint64_t model_steps() const { return model_steps_; }
+    std::uint64_t held_ticks() const { return held_ticks_; }  // ticks that waited for emulated words in flight
 
 private:
     struct Emulated {
@@ -67,6 +70,7 @@ private:
     void report_events();
     void report_faults();
     void model_tick(std::uint64_t expirations);
+    bool emulated_words_in_flight() const;
     void step_models(double t_s);
     double clock_s() const;
 
@@ -80,11 +84,13 @@ private:
     std::vector<ReferenceHistory> history_;
     std::vector<std::unique_ptr<A429Port>> a429_;
     std::vector<std::vector<A429Port*>> publishers_;  // per parameter
+    std::vector<std::unique_ptr<ModbusServerPort>> modbus_;
+    std::vector<std::vector<ModbusServerPort*>> modbus_publishers_;  // per parameter
     std::vector<Emulated> emulated_;
     std::vector<HealthEvent> events_;
     double speed_ = 1, duration_s_ = 0, model_dt_s_ = 0.01, now_s_ = 0, models_t_s_ = 0;
     std::int64_t tick_ns_ = 0;
-    std::uint64_t late_ticks_ = 0, model_steps_ = 0;
+    std::uint64_t late_ticks_ = 0, model_steps_ = 0, held_ticks_ = 0;
     std::function<void()> status_printer_;
     std::vector<RunObserver*> observers_;
     std::size_t events_reported_ = 0;

@@ -20,7 +20,8 @@ const char* colour(validate::Health h) {
 std::string status_table(const Engine& e) {
     std::string out = fmt::format("\x1b[1mhilgate  bench {}  t = {:8.1f} s", e.config().bench.name, e.now_s());
     if (e.config().bench.duration_s > 0) out += fmt::format(" / {:.0f} s", e.config().bench.duration_s);
-    out += fmt::format("   model steps {}  late ticks {}\x1b[0m\n\n", e.model_steps(), e.late_ticks());
+    out += fmt::format("   model steps {}  late ticks {}  held for buses {}\x1b[0m\n\n", e.model_steps(), e.late_ticks(),
+                       e.held_ticks());
     out += fmt::format("{:<26} {:>12} {:>12} {:>10} {:>8} {:>9} {:>8}  {:<8} {}\n", "parameter", "measured",
                        "reference", "residual", "sigma", "ratio", "samples", "health", "why / out");
     for (const auto& c : e.channels()) {
@@ -41,6 +42,12 @@ std::string status_table(const Engine& e) {
         out += fmt::format("{:<16} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8}\n", p->config().name, c.words_in,
                            c.words_out, c.emulated_out, f.framing_errors, f.parity_errors, c.unknown_labels,
                            c.write_drops, c.out_of_range);
+    }
+    for (const auto& m : e.modbus_servers()) {
+        const auto c = m->server_counters();
+        out += fmt::format("{:<16} Modbus: {} values set, {} errors; {} requests, {} exceptions, {} clients now, {} bad frames\n",
+                           m->config().name, m->counters().values_set, m->counters().set_errors, c.requests,
+                           c.exceptions, c.clients_now, c.bad_frames);
     }
     for (const auto& p : e.a429_ports()) {
         if (p->readback_fd() < 0) continue;
