@@ -157,6 +157,7 @@ int forward(int argc, char** argv) {
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    std::fprintf(stderr, "bench_can_forward: ready\n");  // scripts wait for this before they send
     const auto end =
         std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s > 0 ? duration_s : 1e9);
     std::array<epoll_event, 8> events;

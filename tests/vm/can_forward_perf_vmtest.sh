@@ -25,6 +25,7 @@ run_one() {  # name, command to start the forwarder (empty for cangw)
     else
         "$@" > "$T/$name.stats" 2> "$T/$name.err" &
         fwd=$!
+        for _ in $(seq 300); do grep -qs ready "$T/$name.err" && break; sleep 0.1; done
     fi
     candump -L -d -r 33554432 vcan0 vcan1 vcan2 vcan3 vcan4 vcan5 vcan6 vcan7 > "$T/$name.log" 2> "$T/$name.candump.err" &
     local cd_pid=$!

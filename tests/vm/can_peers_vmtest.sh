@@ -7,13 +7,22 @@ PY=/usr/bin/python3
 pass() { echo "PASS: $*"; }
 frames() { awk '{print $3}' "$1"; }  # the ID#DATA column of a candump log
 stop() { kill -INT "$@" 2>/dev/null || true; wait "$@" 2>/dev/null || true; }
+# Waits until FILE exists and contains PATTERN (monitor opens --log after its socket; the forwarder says ready).
+wait_for() {
+    for _ in $(seq 300); do
+        if [[ -n "${2:-}" ]]; then grep -qs "$2" "$1" && return 0; else [[ -e "$1" ]] && return 0; fi
+        sleep 0.1
+    done
+    echo "FAIL: $1 never showed '${2:-}'"; exit 1
+}
 
 # 1. cangen -> hilgate (monitor --log) and candump side by side: the same frames with the same kernel timestamps.
 "$HILGATE" monitor can vcan0 --json --duration 6 --log "$T/hg.log" > "$T/mon.json" &
 mon=$!
 candump -L vcan0 > "$T/cd.log" &
 cd_pid=$!
-sleep 1
+wait_for "$T/hg.log"
+sleep 0.2
 cangen vcan0 -n 400 -g 1 -L 8
 cangen vcan0 -n 100 -g 1 -e
 cangen vcan0 -n 100 -g 1 -f
@@ -43,9 +52,9 @@ diff <(frames "$T/hg.log") <(frames "$T/replay.log") > /dev/null || { echo "FAIL
 pass "hilgate's candump-format recording replays through canplayer frame for frame"
 
 # 3. canplayer replays a hand-made CANaerospace log into hilgate: values, names and message-code errors.
-"$HILGATE" monitor can vcan2 --canaerospace --json --duration 3 > "$T/canas.json" &
+"$HILGATE" monitor can vcan2 --canaerospace --json --duration 4 --log "$T/canas.log" > "$T/canas.json" &
 mon=$!
-sleep 1
+wait_for "$T/canas.log"
 canplayer -I "$HILGATE_SOURCE_DIR/tests/vm/data/canaerospace.log" vcan2=can0
 wait $mon
 $PY - "$T/canas.json" <<'PY'
@@ -62,11 +71,11 @@ PY
 pass "canplayer -> hilgate --canaerospace: values, units, 1 lost and 1 repeated frame counted"
 
 # 4. cangen -> hilgate's forwarder (SocketCanBus in and out) -> candump: every frame, in order.
-"$HILGATE_CAN_FORWARD" --forward vcan0:vcan1 --raw --duration 4 > "$T/fwd.json" &
+"$HILGATE_CAN_FORWARD" --forward vcan0:vcan1 --raw --duration 6 > "$T/fwd.json" 2> "$T/fwd.err" &
 fwd=$!
 candump -L vcan0 vcan1 > "$T/both.log" &
 cd_pid=$!
-sleep 1
+wait_for "$T/fwd.err" ready
 cangen vcan0 -n 500 -g 1 -f -b
 cangen vcan0 -n 500 -g 1 -e
 sleep 0.5
@@ -78,12 +87,14 @@ diff <(awk '$2=="vcan0"{print $3}' "$T/both.log") <(awk '$2=="vcan1"{print $3}' 
 pass "cangen -> SocketCanBus forwarder -> candump: 1000 FD/extended frames in order"
 
 # 5. python-can as an independent sender and receiver, through the CANaerospace decode -> republish path.
-"$HILGATE_CAN_FORWARD" --forward vcan2:vcan3 --node-id 77 --duration 5 > "$T/canas_fwd.json" &
+"$HILGATE_CAN_FORWARD" --forward vcan2:vcan3 --node-id 77 --duration 8 > "$T/canas_fwd.json" 2> "$T/canas_fwd.err" &
 fwd=$!
-"$HILGATE" monitor can vcan2 --duration 4 --log "$T/py.log" --json > /dev/null &
+"$HILGATE" monitor can vcan2 --duration 6 --log "$T/py.log" --json > /dev/null &
 mon=$!
-sleep 1
-$PY "$HILGATE_SOURCE_DIR/tests/vm/can_python_peer.py" vcan2 vcan3 "$T/py_expected.txt"
+wait_for "$T/canas_fwd.err" ready
+wait_for "$T/py.log"
+$PY "$HILGATE_SOURCE_DIR/tests/vm/can_python_peer.py" vcan2 vcan3 "$T/py_expected.txt" ||
+    { stop $fwd; cat "$T/canas_fwd.json" "$T/canas_fwd.err"; exit 1; }
 wait $mon $fwd
 diff "$T/py_expected.txt" <(frames "$T/py.log") || { echo "FAIL: hilgate recorded other frames than python-can sent"; exit 1; }
 pass "python-can -> hilgate: recorded frames match python's own rendering; republished values and codes checked"

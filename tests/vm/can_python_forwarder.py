@@ -7,6 +7,7 @@ import threading
 import can
 
 stop = threading.Event()
+opened = threading.Semaphore(0)
 
 
 def forward(pair):
@@ -14,6 +15,7 @@ def forward(pair):
     rx = can.Bus(interface="socketcan", channel=src)
     tx = can.Bus(interface="socketcan", channel=dst)
     codes = {}
+    opened.release()
     while not stop.is_set():
         m = rx.recv(timeout=0.2)
         if m is None or len(m.data) < 8:
@@ -32,6 +34,9 @@ signal.signal(signal.SIGINT, lambda *_: stop.set())
 threads = [threading.Thread(target=forward, args=(p,)) for p in sys.argv[1:]]
 for t in threads:
     t.start()
+for _ in threads:
+    opened.acquire()
+print("ready", file=sys.stderr, flush=True)
 while any(t.is_alive() for t in threads):
     for t in threads:
         t.join(timeout=0.2)

@@ -6,6 +6,10 @@ export PATH=/bin
 mount -t proc proc /proc
 mount -t sysfs sys /sys
 mount -t devtmpfs dev /dev
+ln -s /proc/self/fd /dev/fd  # bash process substitution needs /dev/fd
+ln -s /proc/self/fd/0 /dev/stdin
+ln -s /proc/self/fd/1 /dev/stdout
+ln -s /proc/self/fd/2 /dev/stderr
 
 arg() { sed -n "s/.*hilgate\.$1=\([^ ]*\).*/\1/p" /proc/cmdline; }
 RUN=$(arg run)
