@@ -1,6 +1,8 @@
 #include "drivers/arinc429/framer_ascii.hpp"
 
+#include <algorithm>
 #include <charconv>
+#include <cstring>
 #include <cstdio>
 #include <string_view>
 
@@ -9,9 +11,6 @@ namespace hilgate::a429 {
 namespace {
 bool is_blank(char c) {
     return c == ' ' || c == '\t';
-}
-bool is_hex(char c) {
-    return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f') || (c >= 'A' && c <= 'F');
 }
 bool is_channel_letter(char c) {
     return c >= 'A' && c <= 'Z';
@@ -26,10 +25,24 @@ std::string_view next_token(std::string_view& rest) {
     return token;
 }
 
-bool all_hex(std::string_view s) {
-    for (char c : s)
-        if (!is_hex(c)) return false;
-    return true;
+// The next CR or LF: two vectorised memchr over a line's worth of bytes beat a byte loop.
+const char* find_eol(const char* p, const char* end) {
+    while (p < end) {
+        const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(end - p), 64);
+        const auto* cr = static_cast<const char*>(std::memchr(p, '\r', n));
+        const auto* lf = static_cast<const char*>(std::memchr(p, '\n', cr ? static_cast<std::size_t>(cr - p) : n));
+        if (lf) return lf;
+        if (cr) return cr;
+        p += n;
+    }
+    return end;
+}
+
+int hex_value(char c) {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
 }
 
 struct Line {
@@ -48,8 +61,12 @@ std::optional<Line> parse_line(std::string_view text) {
         line.channel = static_cast<std::uint8_t>(token[0] - 'A');
         token.remove_prefix(1);
     }
-    if (token.size() != 8 || !all_hex(token)) return std::nullopt;
-    std::from_chars(token.data(), token.data() + token.size(), line.word, 16);
+    if (token.size() != 8) return std::nullopt;
+    for (char c : token) {
+        const int digit = hex_value(c);
+        if (digit < 0) return std::nullopt;
+        line.word = line.word << 4 | static_cast<Word>(digit);
+    }
     const std::string_view stamp = next_token(text);
     if (!stamp.empty()) {
         std::uint32_t us = 0;
@@ -63,14 +80,32 @@ std::optional<Line> parse_line(std::string_view text) {
 }  // namespace
 
 void AsciiLineFramer::feed(std::span<const std::byte> bytes, WordSink& sink) {
-    for (const std::byte raw : bytes) {
-        const char c = static_cast<char>(raw);
-        if (c == '\r' || c == '\n') {
-            end_of_line(sink);
+    const char* p = reinterpret_cast<const char*>(bytes.data());
+    const char* const end = p + bytes.size();
+    while (p < end) {
+        const char* eol = find_eol(p, end);
+        if (length_ == 0 && !overflow_ && eol < end) {
+            // The common case: a whole line inside this read, parsed where it lies (no copy).
+            if (static_cast<std::size_t>(eol - p) <= kMaxLineBytes) {
+                line(std::string_view(p, static_cast<std::size_t>(eol - p)), sink);
+            } else {
+                ++counters_.overruns;
+                counters_.garbage_bytes += static_cast<std::size_t>(eol - p);
+            }
+            p = eol + 1;
             continue;
         }
+        append(p, eol);
+        if (eol == end) break;
+        end_of_line(sink);
+        p = eol + 1;
+    }
+}
+
+void AsciiLineFramer::append(const char* from, const char* to) {
+    for (; from < to; ++from) {
         if (length_ < kMaxLineBytes) {
-            line_[length_++] = c;
+            line_[length_++] = *from;
             continue;
         }
         if (!overflow_) {
@@ -88,14 +123,17 @@ void AsciiLineFramer::end_of_line(WordSink& sink) {
     length_ = 0;
     overflow_ = false;
     if (overflow) return;
-    const std::string_view text(line_.data(), length);
-    if (text.find_first_not_of(" \t") == std::string_view::npos) return;
-    if (const auto line = parse_line(text)) {
-        deliver(sink, line->word, line->channel, line->timestamp_us);
+    line(std::string_view(line_.data(), length), sink);
+}
+
+void AsciiLineFramer::line(std::string_view text, WordSink& sink) {
+    if (text.empty() || text.find_first_not_of(" \t") == std::string_view::npos) return;
+    if (const auto parsed = parse_line(text)) {
+        deliver(sink, parsed->word, parsed->channel, parsed->timestamp_us);
         return;
     }
     ++counters_.framing_errors;
-    counters_.garbage_bytes += length;
+    counters_.garbage_bytes += text.size();
 }
 
 std::size_t AsciiLineFramer::encode(const ReceivedWord& word, std::span<std::byte> out) const {

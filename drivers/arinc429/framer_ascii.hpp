@@ -25,6 +25,8 @@ class AsciiLineFramer final : public Framer {
 
   private:
     void end_of_line(WordSink& sink);
+    void append(const char* from, const char* to);
+    void line(std::string_view text, WordSink& sink);
 
     std::array<char, kMaxLineBytes> line_{};
     std::size_t length_ = 0;
