@@ -29,6 +29,10 @@ int run_simulate(int argc, char** argv);
 std::string simulate_manual();
 int run_gnss(int argc, char** argv);
 std::string gnss_manual();
+int run_report(int argc, char** argv);
+std::string report_manual();
+int run_export(int argc, char** argv);
+std::string export_manual();
 
 namespace {
 const std::array kCommands{
@@ -46,6 +50,8 @@ const std::array kCommands{
             run_simulate},
     Command{"gnss", "solve a GNSS epoch: pseudoranges -> position, clock, velocity, DOPs", gnss_manual,
             run_gnss},
+    Command{"report", "HTML report and JSON summary of a recorded run (RUN.db)", report_manual, run_report},
+    Command{"export", "a recorded run (RUN.db) as CSV tables or ARINC-429 word text", export_manual, run_export},
 };
 }  // namespace
 

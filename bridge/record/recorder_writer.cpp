@@ -1,0 +1,182 @@
+// The recorder's writer thread (batched transactions off the frame path) and the end-of-run tables.
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "bridge/engine/engine.hpp"
+#include "bridge/record/sqlite_db.hpp"
+#include "bridge/record/sqlite_recorder.hpp"
+
+namespace hilgate::record {
+
+namespace {
+
+std::int64_t utc_ns() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+}
+
+struct Inserts {
+    Statement sample, health, fault;
+    explicit Inserts(Database& db)
+        : sample(db.prepare("INSERT INTO samples VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")),
+          health(db.prepare("INSERT INTO health VALUES(?, ?, ?, ?, ?)")),
+          fault(db.prepare("INSERT INTO faults VALUES(?, ?, ?, ?)")) {}
+};
+
+void insert(Statement& q, const engine::SampleRecord& s) {
+    q.bind(1, static_cast<std::int64_t>(s.parameter)).bind(2, s.t_capture_s).bind(3, s.t_publish_ns);
+    q.bind(4, static_cast<std::int64_t>(s.raw)).bind(5, s.measured).bind(6, s.expected);
+    // SQLite stores an infinite sigma (no reference) as Inf, which readers get back as such.
+    q.bind(7, s.sigma).bind(8, s.residual).bind(9, s.ratio);
+    q.bind(10, static_cast<std::int64_t>(s.health)).bind(11, static_cast<std::int64_t>(s.reasons));
+    q.bind(12, s.decision.value).bind(13, static_cast<std::int64_t>(s.decision.status));
+    q.bind(14, static_cast<std::int64_t>(s.decision.substituted));
+    q.exec();
+}
+
+}  // namespace
+
+void SqliteRecorder::writer_loop() {
+    Inserts q(*db_);
+    const auto interval = std::chrono::milliseconds(options_.flush_interval_ms);
+    for (;;) {
+        const bool stopping = stop_.load(std::memory_order_acquire);
+        std::size_t rows = 0;
+        try {
+            db_->exec("BEGIN");
+            const std::size_t n = samples_.drain(options_.batch_rows,
+                                                 [&](const engine::SampleRecord& s) { insert(q.sample, s); });
+            rows += n;
+            rows += events_.drain(options_.batch_rows, [&](const Event& e) {
+                if (e.is_fault) {
+                    q.fault.bind(1, std::string_view(e.name)).bind(2, std::string_view(e.target));
+                    q.fault.bind(3, static_cast<std::int64_t>(e.active)).bind(4, e.t_s).exec();
+                } else {
+                    const auto& t = e.health.transition;
+                    q.health.bind(1, static_cast<std::int64_t>(e.health.parameter)).bind(2, t.t_s);
+                    q.health.bind(3, validate::to_string(t.from)).bind(4, validate::to_string(t.to));
+                    q.health.bind(5, validate::reasons_text(t.reasons)).exec();
+                }
+                events_written_.fetch_add(1, std::memory_order_relaxed);
+            });
+            db_->exec("COMMIT");
+            written_.fetch_add(n, std::memory_order_relaxed);
+            if (rows) batches_.fetch_add(1, std::memory_order_relaxed);
+        } catch (const RecordError&) {
+            write_errors_.fetch_add(1, std::memory_order_relaxed);
+            try {
+                db_->exec("ROLLBACK");
+            } catch (const RecordError&) {
+            }
+        }
+        if (rows >= options_.batch_rows) continue;  // more is waiting
+        if (stopping && samples_.size() == 0 && events_.size() == 0) return;
+        std::unique_lock lock(wake_mutex_);
+        wake_.wait_for(lock, interval, [&] { return stop_.load(std::memory_order_acquire) && !stopping; });
+    }
+}
+
+void SqliteRecorder::write_end(const RunTotals& totals, const engine::Summary& summary, bool complete) {
+    const RecorderCounters c = counters();
+    Database& db = *db_;
+    db.exec("BEGIN");
+    auto counter = db.prepare("INSERT INTO counters VALUES(?, ?, ?)");
+    const auto put_counter = [&](std::string_view scope, std::string_view name, std::uint64_t v) {
+        counter.bind(1, scope).bind(2, name).bind(3, static_cast<std::int64_t>(v)).exec();
+    };
+    put_counter("recorder", "samples_queued", c.samples_queued);
+    put_counter("recorder", "samples_written", c.samples_written);
+    put_counter("recorder", "samples_dropped", c.samples_dropped);
+    put_counter("recorder", "events_written", c.events_written);
+    put_counter("recorder", "events_dropped", c.events_dropped);
+    put_counter("recorder", "batches", c.batches);
+    put_counter("recorder", "max_queue_fill", c.max_queue_fill);
+    put_counter("recorder", "write_errors", c.write_errors);
+    for (const auto& row : totals.counters) put_counter(row.scope, row.name, row.value);
+
+    auto window = db.prepare("INSERT INTO fault_windows VALUES(?, ?, ?, ?, ?)");
+    for (const auto& w : totals.windows) {
+        window.bind(1, w.name).bind(2, w.target).bind(3, w.type).bind(4, w.start_s);
+        std::isinf(w.end_s) ? window.bind_null(5) : window.bind(5, w.end_s);
+        window.exec();
+    }
+    auto outcome = db.prepare("INSERT INTO outcomes VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    for (const auto& o : summary.faults) {
+        outcome.bind(1, o.fault.name).bind(2, o.fault.target).bind(3, o.fault.type).bind(4, o.parameter);
+        outcome.bind(5, o.fault.start_s);
+        std::isinf(o.fault.end_s) ? outcome.bind_null(6) : outcome.bind(6, o.fault.end_s);
+        o.detected_s ? outcome.bind(7, *o.detected_s) : outcome.bind_null(7);
+        o.recovered_s ? outcome.bind(8, *o.recovered_s) : outcome.bind_null(8);
+        outcome.bind(9, o.reasons).exec();
+    }
+    auto alarm = db.prepare("INSERT INTO false_alarms VALUES(?, ?, ?)");
+    for (const auto& a : summary.false_alarms)
+        alarm.bind(1, a.parameter).bind(2, a.t_s).bind(3, a.reasons).exec();
+
+    auto meta = db.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES(?, ?)");
+    const auto put = [&](std::string_view k, const std::string& v) { meta.bind(1, k).bind(2, v).exec(); };
+    put("finished_utc_ns", std::to_string(utc_ns()));
+    put("end_s", std::to_string(totals.end_s));
+    put("interrupted", totals.interrupted ? "1" : "0");
+    put("complete", complete ? "1" : "0");
+    if (complete) {
+        put("verdict", summary.passed() ? "PASS" : "FAIL");
+        put("summary_text", summary.text());
+        put("suspect_events", std::to_string(summary.suspect_events));
+    }
+    db.exec("COMMIT");
+    db.exec("PRAGMA wal_checkpoint(TRUNCATE)");  // one self-contained file once the run is over
+}
+
+RunTotals totals_of(const engine::Engine& e) {
+    RunTotals t;
+    t.end_s = e.now_s();
+    t.interrupted = e.interrupted();
+    t.windows = e.campaign().windows();
+    t.counters.push_back({"engine", "model_steps", e.model_steps()});
+    t.counters.push_back({"engine", "late_ticks", e.late_ticks()});
+    for (const auto& p : e.a429_ports()) {
+        const std::string scope = "bus:" + p->config().name;
+        const auto& c = p->counters();
+        const auto& f = p->framer_counters();
+        for (const auto& [name, v] : {std::pair{"words_in", c.words_in},
+                                      {"unknown_labels", c.unknown_labels},
+                                      {"bad_values", c.bad_values},
+                                      {"words_out", c.words_out},
+                                      {"out_of_range", c.out_of_range},
+                                      {"write_drops", c.write_drops},
+                                      {"emulated_out", c.emulated_out},
+                                      {"read_errors", c.read_errors},
+                                      {"framing_errors", f.framing_errors},
+                                      {"parity_errors", f.parity_errors},
+                                      {"garbage_bytes", f.garbage_bytes},
+                                      {"overruns", f.overruns}})
+            t.counters.push_back({scope, name, v});
+        if (p->readback_fd() < 0) continue;
+        const auto& r = p->readback();
+        for (const auto& [name, v] : {std::pair{"readback_words", r.words},
+                                      {"readback_normal", r.normal},
+                                      {"readback_flagged", r.flagged},
+                                      {"readback_parity_errors", r.parity_errors},
+                                      {"readback_framing_errors", r.framing_errors}})
+            t.counters.push_back({scope, name, v});
+    }
+    for (const auto& ch : e.channels()) {
+        const std::string scope = "parameter:" + ch.config().name;
+        const auto& v = ch.validator().counters();
+        for (const auto& [name, n] : {std::pair{"samples", v.samples},
+                                      {"rejected", v.rejected},
+                                      {"status_invalid", v.status_invalid},
+                                      {"parity_errors", v.parity_errors},
+                                      {"too_fast", v.too_fast},
+                                      {"stale_events", v.stale_events},
+                                      {"transitions", v.transitions},
+                                      {"substituted", ch.substituted()}})
+            t.counters.push_back({scope, name, n});
+    }
+    return t;
+}
+
+}  // namespace hilgate::record

@@ -1,0 +1,51 @@
+#pragma once
+// The RUN.db schema (SQLite, WAL). One file per run; `hilgate report` and `hilgate export` read it, and any
+// sqlite3 client can. Times: t_s columns are run (simulation) seconds, *_ns columns are UTC nanoseconds.
+// Values are SI with angles in degrees; `parameters.unit` names the unit. Enumerations are stored as text in
+// the small tables and as integers in `samples` (health 0 ok, 1 suspect, 2 failed; publish_status 0 normal, 1
+// ncd, 2 failure_warning, 3 test; reasons is the bit set of validate::Reason: 1 residual, 2 status, 4
+// failure, 8 parity, 16 stale, 32 frozen, 64 no reference).
+//
+//   meta(key, value)              schema_version, hilgate_version, bench, seed, config_path, started_utc_ns,
+//                                 finished_utc_ns, end_s, interrupted (0/1), complete (0/1: finish() ran),
+//                                 verdict (PASS/FAIL), summary_text
+//   config(path, text)            the configuration used, as TOML (includes merged)
+//   parameters(idx, name, model, sensor, unit, circular, source_bus, source_kind, source_label,
+//              gate_sigma, confirm_s, recover_s)
+//   samples(parameter, t_capture_s, t_publish_ns, raw, measured, expected, sigma, residual, ratio, health,
+//           reasons, published, publish_status, substituted)   one row per measurement, parameter = idx
+//   health(parameter, t_s, from_health, to_health, reasons)    every health transition
+//   faults(name, target, active, t_s)                          every fault window start (1) and end (0)
+//   fault_windows(name, target, type, start_s, end_s)          the campaign (end_s NULL: never ends)
+//   outcomes(name, target, type, parameter, start_s, end_s, detected_s, recovered_s, reasons)
+//   false_alarms(parameter, t_s, reasons)
+//   counters(scope, name, value)  scope: recorder, engine, bus:<name>, parameter:<name>
+//
+// The recorder's own counters (scope 'recorder'): samples_queued, samples_written, samples_dropped (queue
+// full), events_dropped, batches, max_queue_fill, write_errors. A run whose samples_dropped is not 0 says so
+// in the report.
+#include <string_view>
+
+namespace hilgate::record {
+
+inline constexpr int kSchemaVersion = 1;
+
+inline constexpr std::string_view kSchemaSql = R"(
+CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT);
+CREATE TABLE IF NOT EXISTS config(path TEXT, text TEXT);
+CREATE TABLE IF NOT EXISTS parameters(idx INTEGER PRIMARY KEY, name TEXT, model TEXT, sensor TEXT, unit TEXT,
+  circular INTEGER, source_bus TEXT, source_kind TEXT, source_label TEXT, gate_sigma REAL, confirm_s REAL,
+  recover_s REAL);
+CREATE TABLE IF NOT EXISTS samples(parameter INTEGER, t_capture_s REAL, t_publish_ns INTEGER, raw INTEGER,
+  measured REAL, expected REAL, sigma REAL, residual REAL, ratio REAL, health INTEGER, reasons INTEGER,
+  published REAL, publish_status INTEGER, substituted INTEGER);
+CREATE TABLE IF NOT EXISTS health(parameter INTEGER, t_s REAL, from_health TEXT, to_health TEXT, reasons TEXT);
+CREATE TABLE IF NOT EXISTS faults(name TEXT, target TEXT, active INTEGER, t_s REAL);
+CREATE TABLE IF NOT EXISTS fault_windows(name TEXT, target TEXT, type TEXT, start_s REAL, end_s REAL);
+CREATE TABLE IF NOT EXISTS outcomes(name TEXT, target TEXT, type TEXT, parameter TEXT, start_s REAL, end_s REAL,
+  detected_s REAL, recovered_s REAL, reasons TEXT);
+CREATE TABLE IF NOT EXISTS false_alarms(parameter TEXT, t_s REAL, reasons TEXT);
+CREATE TABLE IF NOT EXISTS counters(scope TEXT, name TEXT, value INTEGER);
+)";
+
+}  // namespace hilgate::record

@@ -1,0 +1,193 @@
+#include "bridge/record/sqlite_recorder.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+
+#include "bridge/record/schema.hpp"
+#include "bridge/record/sqlite_db.hpp"
+#include "models/sensors/sensor_model.hpp"
+
+namespace hilgate::record {
+
+namespace {
+
+std::int64_t utc_ns() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+}
+
+void copy_name(char (&dst)[96], std::string_view src) {
+    const std::size_t n = std::min(src.size(), sizeof dst - 1);
+    std::memcpy(dst, src.data(), n);
+    dst[n] = '\0';
+}
+
+// The unit of "<sensor>.<output>", from a default-built model of that sensor's type ("" when unknown).
+std::string unit_of(const config::BridgeConfig& config, const std::string& model) {
+    const auto dot = model.find('.');
+    if (dot == std::string::npos) return "";
+    const auto* sensors = config.document["sensor"].as_array();
+    if (!sensors) return "";
+    for (const auto& node : *sensors) {
+        const auto* t = node.as_table();
+        if (!t || (*t)["name"].value_or(std::string()) != model.substr(0, dot)) continue;
+        try {
+            const auto m = models::make_sensor((*t)["type"].value_or(std::string()), {}, 0);
+            for (const auto& o : m->outputs())
+                if (o.name == model.substr(dot + 1)) return o.unit;
+        } catch (const std::exception&) {
+            return "";  // a type that needs parameters to build: the unit stays unknown, the record is still
+                        // whole
+        }
+    }
+    return "";
+}
+
+std::string spec_text(const toml::table& spec, std::string_view key) {
+    const auto node = spec[key];
+    if (const auto* s = node.as_string()) return s->get();
+    if (const auto* i = node.as_integer()) return std::to_string(i->get());
+    return "";
+}
+
+void write_start(Database& db, const config::BridgeConfig& config) {
+    db.exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;");
+    db.exec(kSchemaSql);
+    db.exec("BEGIN");
+    auto meta = db.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES(?, ?)");
+    const auto put = [&](std::string_view k, const std::string& v) { meta.bind(1, k).bind(2, v).exec(); };
+    put("schema_version", std::to_string(kSchemaVersion));
+    put("hilgate_version", HILGATE_VERSION_STRING);
+    put("bench", config.bench.name);
+    put("seed", std::to_string(config.bench.seed));
+    put("config_path", config.path);
+    put("started_utc_ns", std::to_string(utc_ns()));
+    put("complete", "0");
+    std::ostringstream text;
+    text << config.document;
+    db.prepare("INSERT INTO config(path, text) VALUES(?, ?)").bind(1, config.path).bind(2, text.str()).exec();
+    auto param = db.prepare("INSERT INTO parameters VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    for (std::size_t i = 0; i < config.parameters.size(); ++i) {
+        const auto& p = config.parameters[i];
+        std::string bus, kind, label;
+        if (p.source) {
+            bus = p.source->bus;
+            if (const auto* b = config::find_bus(config, bus)) kind = config::to_string(b->kind);
+            for (const char* key : {"label", "id", "address"})
+                if (label.empty()) label = spec_text(p.source->spec, key);
+        }
+        param.bind(1, static_cast<std::int64_t>(i)).bind(2, p.name).bind(3, p.model);
+        param.bind(4, p.model.substr(0, p.model.find('.'))).bind(5, unit_of(config, p.model));
+        param.bind(6, static_cast<std::int64_t>(p.circular)).bind(7, bus).bind(8, kind).bind(9, label);
+        param.bind(10, p.validation.gate_sigma)
+            .bind(11, p.validation.confirm_s)
+            .bind(12, p.validation.recover_s);
+        param.exec();
+    }
+    db.exec("COMMIT");
+}
+
+}  // namespace
+
+std::unique_ptr<SqliteRecorder> SqliteRecorder::open(const std::string& path,
+                                                     const config::BridgeConfig& config,
+                                                     RecorderOptions options) {
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
+    auto db = std::make_unique<Database>(path, Database::Mode::create);
+    write_start(*db, config);
+    return std::unique_ptr<SqliteRecorder>(
+        new SqliteRecorder(std::move(db), path, config.parameters.size(), options));
+}
+
+SqliteRecorder::SqliteRecorder(std::unique_ptr<Database> db, std::string path, std::size_t parameters,
+                               RecorderOptions options)
+    : db_(std::move(db)),
+      path_(std::move(path)),
+      options_(options),
+      samples_(options.sample_capacity),
+      events_(options.event_capacity) {
+    auto q = db_->prepare("SELECT name FROM parameters ORDER BY idx");
+    while (q.step()) names_.push_back(q.text(0));
+    names_.resize(parameters);
+    writer_ = std::thread([this] { writer_loop(); });
+}
+
+SqliteRecorder::~SqliteRecorder() {
+    if (finished_) return;
+    finished_ = true;
+    try {
+        stop_writer();
+        write_end(RunTotals{}, engine::Summary{}, false);  // the recorder's counters, no verdict
+    } catch (const std::exception&) {
+        stop_writer();  // the committed batches stay readable
+    }
+}
+
+void SqliteRecorder::on_sample(const engine::SampleRecord& s) {
+    if (!samples_.push(s)) {
+        dropped_.fetch_add(1, std::memory_order_relaxed);
+        return;
+    }
+    queued_.fetch_add(1, std::memory_order_relaxed);
+    const std::size_t fill = samples_.size();
+    if (fill > max_fill_.load(std::memory_order_relaxed)) max_fill_.store(fill, std::memory_order_relaxed);
+    if (fill == options_.batch_rows)
+        wake_.notify_one();  // a full batch is waiting: no need to sit out the interval
+}
+
+void SqliteRecorder::on_health(const engine::HealthEvent& e) {
+    Event ev;
+    ev.health = e;
+    ev.t_s = e.transition.t_s;
+    if (!events_.push(ev)) events_dropped_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void SqliteRecorder::on_fault(std::string_view name, std::string_view target, bool active, double t_s) {
+    Event ev;
+    ev.is_fault = true;
+    ev.active = active;
+    ev.t_s = t_s;
+    copy_name(ev.name, name);
+    copy_name(ev.target, target);
+    if (!events_.push(ev)) events_dropped_.fetch_add(1, std::memory_order_relaxed);
+}
+
+RecorderCounters SqliteRecorder::counters() const {
+    RecorderCounters c;
+    c.samples_queued = queued_.load();
+    c.samples_dropped = dropped_.load();
+    c.events_dropped = events_dropped_.load();
+    c.samples_written = written_.load();
+    c.events_written = events_written_.load();
+    c.batches = batches_.load();
+    c.max_queue_fill = max_fill_.load();
+    c.write_errors = write_errors_.load();
+    return c;
+}
+
+void SqliteRecorder::stop_writer() {
+    if (!writer_.joinable()) return;
+    {
+        const std::lock_guard lock(wake_mutex_);
+        stop_.store(true, std::memory_order_release);
+    }
+    wake_.notify_one();
+    writer_.join();
+}
+
+void SqliteRecorder::finish(const engine::Engine& e, const engine::Summary& summary) {
+    finish(totals_of(e), summary);
+}
+
+void SqliteRecorder::finish(const RunTotals& totals, const engine::Summary& summary) {
+    if (finished_) return;
+    finished_ = true;
+    stop_writer();
+    write_end(totals, summary, true);
+}
+
+}  // namespace hilgate::record

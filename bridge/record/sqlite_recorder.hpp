@@ -1,0 +1,117 @@
+#pragma once
+// Records a run into one SQLite file (schema in schema.hpp). The observer calls on the frame path only copy
+// into preallocated bounded queues; a writer thread drains them in batched transactions (every flush interval
+// or batch_rows rows). A full queue is counted and recorded. finish() (or the destructor) flushes everything;
+// a crash leaves the committed batches readable (WAL).
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bridge/config/bridge_config.hpp"
+#include "bridge/engine/observer.hpp"
+#include "bridge/engine/summary.hpp"
+#include "bridge/record/spsc_ring.hpp"
+
+namespace hilgate::engine {
+class Engine;
+}
+
+namespace hilgate::record {
+
+class Database;
+
+struct RecorderOptions {
+    std::size_t sample_capacity = 1 << 16;  // samples the queue holds (about 1.3 s at 50,000 samples/s)
+    std::size_t event_capacity = 4096;      // health transitions and fault edges
+    std::size_t batch_rows = 4096;          // rows per transaction at most
+    int flush_interval_ms = 50;             // the writer commits at least this often while samples arrive
+};
+
+struct RecorderCounters {
+    std::uint64_t samples_queued = 0;
+    std::uint64_t samples_dropped = 0;  // the queue was full
+    std::uint64_t events_dropped = 0;
+    std::uint64_t samples_written = 0;
+    std::uint64_t events_written = 0;
+    std::uint64_t batches = 0;
+    std::uint64_t max_queue_fill = 0;
+    std::uint64_t write_errors =
+        0;  // batches SQLite refused (disk full ...): their rows are lost, and counted
+};
+
+// A counter row: scope ("engine", "bus:adc-429", "parameter:mach"), name, value.
+struct CounterRow {
+    std::string scope;
+    std::string name;
+    std::uint64_t value;
+};
+
+// What the end of a run adds to the record besides the summary.
+struct RunTotals {
+    double end_s = 0;
+    bool interrupted = false;
+    std::vector<engine::FaultWindow> windows;
+    std::vector<CounterRow> counters;
+};
+RunTotals totals_of(const engine::Engine& e);
+
+class SqliteRecorder final : public engine::RunObserver {
+  public:
+    // Creates (or truncates) `path`, writes the configuration and the parameter table, starts the writer.
+    // Throws RecordError when the file cannot be written.
+    static std::unique_ptr<SqliteRecorder> open(const std::string& path, const config::BridgeConfig& config,
+                                                RecorderOptions options = {});
+    ~SqliteRecorder() override;
+    SqliteRecorder(const SqliteRecorder&) = delete;
+    SqliteRecorder& operator=(const SqliteRecorder&) = delete;
+
+    void on_sample(const engine::SampleRecord& s) override;
+    void on_health(const engine::HealthEvent& e) override;
+    void on_fault(std::string_view name, std::string_view target, bool active, double t_s) override;
+
+    // Flushes the queues, stops the writer, writes counters, fault windows and the summary. Call once, from
+    // the thread that feeds the observer, after the run.
+    void finish(const engine::Engine& e, const engine::Summary& summary);
+    void finish(const RunTotals& totals, const engine::Summary& summary);
+
+    // A snapshot; exact after finish().
+    RecorderCounters counters() const;
+    const std::string& path() const { return path_; }
+
+  private:
+    struct Event {
+        bool is_fault = false;
+        engine::HealthEvent health{};
+        bool active = false;
+        double t_s = 0;
+        char name[96] = {};
+        char target[96] = {};
+    };
+    SqliteRecorder(std::unique_ptr<Database> db, std::string path, std::size_t parameters,
+                   RecorderOptions options);
+    void writer_loop();
+    void stop_writer();
+    void write_end(const RunTotals& totals, const engine::Summary& summary, bool complete);
+
+    std::unique_ptr<Database> db_;
+    std::string path_;
+    RecorderOptions options_;
+    std::vector<std::string> names_;  // parameter names, for the summary's tables
+    SpscRing<engine::SampleRecord> samples_;
+    SpscRing<Event> events_;
+    // Producer-side counters (the frame path's thread); published to the writer through the atomics.
+    std::atomic<std::uint64_t> queued_{0}, dropped_{0}, events_dropped_{0}, max_fill_{0};
+    std::atomic<std::uint64_t> written_{0}, events_written_{0}, batches_{0}, write_errors_{0};
+    std::mutex wake_mutex_;
+    std::condition_variable wake_;
+    std::atomic<bool> stop_{false};
+    bool finished_ = false;
+    std::thread writer_;
+};
+
+}  // namespace hilgate::record

@@ -1,0 +1,22 @@
+#pragma once
+// The report of a recorded run: a self-contained HTML page (inline CSS, inline SVG, a few lines of inline
+// script, no external URL: it opens offline) and a JSON summary with the same verdicts for machines.
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+
+#include "bridge/report/run_data.hpp"
+
+namespace hilgate::report {
+
+std::string html_report(const RunData& run, const ReportOptions& options);
+nlohmann::json json_summary(const RunData& run, const ReportOptions& options);
+
+// Per sensor ("adc"): passed when every parameter it is the reference of passed.
+struct SensorVerdict {
+    std::string sensor;
+    std::size_t parameters = 0;
+    std::size_t failed = 0;
+};
+std::vector<SensorVerdict> sensor_verdicts(const RunData& run);
+
+}  // namespace hilgate::report
