@@ -66,6 +66,8 @@ std::string_view to_string(DecodeError e) {
             return "CANaerospace uses 11-bit identifiers";
         case DecodeError::remote_frame:
             return "remote frame";
+        case DecodeError::fd_frame:
+            return "CAN FD frame (CANaerospace is classic CAN only)";
         case DecodeError::too_short:
             return "frame shorter than its data type needs";
         case DecodeError::unknown_type:
@@ -79,6 +81,7 @@ std::string_view to_string(DecodeError e) {
 tl::expected<Message, DecodeError> parse(const can::CanFrame& frame) {
     if (frame.extended || frame.error) return tl::unexpected(DecodeError::not_standard_id);
     if (frame.rtr) return tl::unexpected(DecodeError::remote_frame);
+    if (frame.fd) return tl::unexpected(DecodeError::fd_frame);
     if (frame.len < 4) return tl::unexpected(DecodeError::too_short);
     Message m;
     m.id = static_cast<std::uint16_t>(frame.id & can::kStandardIdMask);

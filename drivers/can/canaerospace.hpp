@@ -63,6 +63,7 @@ std::optional<TypeLayout> layout_of(std::uint8_t data_type);
 enum class DecodeError : std::uint8_t {
     not_standard_id,  // CANaerospace uses 11-bit ids only
     remote_frame,
+    fd_frame,      // CANaerospace is defined on classic CAN 2.0A only
     too_short,     // fewer than 4 header bytes, or fewer data bytes than the type needs
     unknown_type,  // reserved or user-defined data type: the header is valid, the value is not decodable
     bad_value,     // encode: value out of range or not finite for the type

@@ -63,6 +63,9 @@ TEST_CASE("short frames, remote frames, extended ids and unknown types are error
     auto rtr = frame(300, {});
     rtr.rtr = true;
     CHECK(canas::parse(rtr).error() == canas::DecodeError::remote_frame);
+    auto fd = frame(300, {1, 2, 0, 0, 0x42, 0x4E, 0, 0});
+    fd.fd = true;
+    CHECK(canas::parse(fd).error() == canas::DecodeError::fd_frame);
     auto ext = frame(300, {1, 2, 0, 0, 0, 0, 0, 0});
     ext.extended = true;
     CHECK(canas::parse(ext).error() == canas::DecodeError::not_standard_id);

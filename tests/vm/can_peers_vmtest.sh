@@ -87,15 +87,16 @@ diff <(awk '$2=="vcan0"{print $3}' "$T/both.log") <(awk '$2=="vcan1"{print $3}' 
 pass "cangen -> SocketCanBus forwarder -> candump: 1000 FD/extended frames in order"
 
 # 5. python-can as an independent sender and receiver, through the CANaerospace decode -> republish path.
-"$HILGATE_CAN_FORWARD" --forward vcan2:vcan3 --node-id 77 --duration 8 > "$T/canas_fwd.json" 2> "$T/canas_fwd.err" &
+"$HILGATE_CAN_FORWARD" --forward vcan2:vcan3 --node-id 77 > "$T/canas_fwd.json" 2> "$T/canas_fwd.err" &
 fwd=$!
-"$HILGATE" monitor can vcan2 --duration 6 --log "$T/py.log" --json > /dev/null &
+"$HILGATE" monitor can vcan2 --log "$T/py.log" --json > /dev/null &
 mon=$!
 wait_for "$T/canas_fwd.err" ready
 wait_for "$T/py.log"
 $PY "$HILGATE_SOURCE_DIR/tests/vm/can_python_peer.py" vcan2 vcan3 "$T/py_expected.txt" ||
     { stop $fwd; cat "$T/canas_fwd.json" "$T/canas_fwd.err"; exit 1; }
-wait $mon $fwd
+sleep 0.5
+stop $mon $fwd  # both run until told: python's start-up time in the VM is not predictable
 diff "$T/py_expected.txt" <(frames "$T/py.log") || { echo "FAIL: hilgate recorded other frames than python-can sent"; exit 1; }
 pass "python-can -> hilgate: recorded frames match python's own rendering; republished values and codes checked"
 rm -rf "$T"

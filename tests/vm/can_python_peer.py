@@ -25,7 +25,9 @@ sent.append(can.Message(arbitration_id=0x124, is_extended_id=False, is_fd=True, 
 def render(m):
     ident = f"{m.arbitration_id:08X}" if m.is_extended_id else f"{m.arbitration_id:03X}"
     if m.is_fd:
-        return f"{ident}##{1 if m.bitrate_switch else 0}{m.data.hex().upper()}"
+        # flags nibble: BRS 1, ESI 2, and FDF 4, which Linux >= 6.0 sets on every received FD frame
+        flags = (1 if m.bitrate_switch else 0) | (2 if m.error_state_indicator else 0) | 4
+        return f"{ident}##{flags:X}{m.data.hex().upper()}"
     if m.is_remote_frame:
         return f"{ident}#R{m.dlc if m.dlc else ''}"
     return f"{ident}#{m.data.hex().upper()}"
