@@ -14,6 +14,8 @@ std::string run_manual();
 int run_demo(int argc, char** argv);
 std::string demo_manual();
 int run_check(int argc, char** argv);
+int run_ctl(int argc, char** argv);
+std::string ctl_manual();
 std::string check_manual();
 int run_emulate(int argc, char** argv);
 std::string emulate_manual();
@@ -39,6 +41,7 @@ const std::array kCommands{
     Command{"run", "run a bench: validate, correct, inject faults, republish", run_manual, run_run},
     Command{"demo", "the built-in default bench on virtual buses (no hardware)", demo_manual, run_demo},
     Command{"check", "validate a configuration without opening devices", check_manual, run_check},
+    Command{"ctl", "control a running bench: status, list, inject and clear faults", ctl_manual, run_ctl},
     Command{"a429", "encode and decode ARINC-429 words through the label database", a429_manual, run_a429},
     Command{"emulate", "run an emulated sensor / converter on a real or virtual bus", emulate_manual, run_emulate},
     Command{"gpio", "GPIO discretes: list chips and lines, get, set, watch edges", gpio_manual, run_gpio},

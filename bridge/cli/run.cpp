@@ -9,6 +9,13 @@
 #include "bridge/engine/engine.hpp"
 #include "bridge/engine/status_view.hpp"
 #include "bridge/engine/summary.hpp"
+#include "bridge/record/sqlite_db.hpp"
+#include "bridge/record/sqlite_recorder.hpp"
+#include "bridge/report/html_report.hpp"
+#include <chrono>
+#include <ctime>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 namespace hilgate::cli {
 
@@ -23,7 +30,13 @@ struct EngineOptions {
     double duration_s = -1;
     double speed = -1;
     bool no_status = false;
+    std::string record;  // empty: <run_dir>/<bench>-<UTC time>.db
+    bool no_record = false;
+    std::string control;
     void add_to(CLI::App& app) {
+        app.add_option("--record", record, "record the run into this SQLite file (default: [bench] run_dir)");
+        app.add_flag("--no-record", no_record, "do not record (no record, no report)");
+        app.add_option("--control", control, "control socket for `hilgate ctl` (default: [bench] control_socket)");
         app.add_option("--duration", duration_s, "simulation seconds to run (default: [bench] duration_s)");
         app.add_option("--speed", speed, "simulation seconds per wall second (default: [bench] speed)");
         app.add_flag("--no-status", no_status, "no live table; a one-line heartbeat every few seconds");
@@ -36,12 +49,39 @@ engine::Summary summarise(const engine::Engine& e) {
     return engine::summarise(e.campaign().windows(), e.events(), models, names, e.now_s(), 10.0);
 }
 
+std::string default_record_path(const config::BridgeConfig& config) {
+    const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", std::gmtime(&now));
+    return (std::filesystem::path(config.bench.run_dir) / (config.bench.name + "-" + stamp + ".db")).string();
+}
+
+// The HTML report and its JSON summary beside the record: RUN.db -> RUN.html, RUN.json.
+void write_report(const std::string& db_path) {
+    record::Database db(db_path, record::Database::Mode::read_only);
+    const report::ReportOptions options;
+    const auto run = report::load_run(db, options);
+    const auto base = std::filesystem::path(db_path).replace_extension("");
+    std::ofstream(base.string() + ".html") << report::html_report(run, options);
+    std::ofstream(base.string() + ".json") << report::json_summary(run, options).dump(2) << '\n';
+}
+
 // Runs the engine with a live status: a full-screen table on a terminal, a heartbeat line otherwise.
-int run_engine(const config::BridgeConfig& config, const EngineOptions& options, bool verdict_sets_exit) {
+int run_engine(config::BridgeConfig config, const EngineOptions& options, bool verdict_sets_exit) {
     engine::RunOptions run;
     run.duration_s = options.duration_s;
     run.speed = options.speed;
+    if (!options.control.empty()) config.bench.control_socket = options.control;
     engine::Engine e(config, run);
+    std::unique_ptr<record::SqliteRecorder> recorder;
+    std::string db_path;
+    if (!options.no_record) {
+        db_path = options.record.empty() ? default_record_path(config) : options.record;
+        if (const auto dir = std::filesystem::path(db_path).parent_path(); !dir.empty())
+            std::filesystem::create_directories(dir);
+        recorder = record::SqliteRecorder::open(db_path, config);
+        e.add_observer(recorder.get());
+    }
     const bool tty = isatty(STDOUT_FILENO) && !options.no_status;
     int beat = 0;
     const int beat_every = std::max(1, static_cast<int>(config.bench.status_rate_hz * 5));
@@ -59,6 +99,14 @@ int run_engine(const config::BridgeConfig& config, const EngineOptions& options,
     const auto summary = summarise(e);
     std::cout << summary.text();
     if (e.interrupted()) std::cout << "(stopped by signal at t = " << e.now_s() << " s)\n";
+    if (recorder) {
+        recorder->finish(e, summary);
+        const auto c = recorder->counters();
+        write_report(db_path);
+        const auto base = std::filesystem::path(db_path).replace_extension("").string();
+        std::cout << "Record: " << db_path << " (" << c.samples_written << " samples, " << c.samples_dropped
+                  << " dropped)\nReport: " << base << ".html, " << base << ".json\n";
+    }
     return verdict_sets_exit && !summary.passed() ? 1 : 0;
 }
 

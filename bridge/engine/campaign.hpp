@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "bridge/engine/a429_port.hpp"
+#include "bridge/config/model_config.hpp"
 #include "models/faults/activation.hpp"
 
 namespace hilgate::engine {
@@ -28,6 +29,10 @@ public:
     virtual std::vector<FaultWindow> windows() const = 0;
     // Named values for condition triggers ("truth.height_m", "<sensor>.<output>").
     virtual void set_lookup(models::ValueLookup lookup) = 0;
+    // Run-time control (hilgate ctl): faults parsed with the same rules as [[fault]], and their removal.
+    virtual void inject(const config::ModelConfig& faults) = 0;
+    // The cleared faults stay in windows(), ended at t_s, so the summary still accounts for them.
+    virtual std::size_t clear_injected(double t_s) = 0;
 };
 
 }  // namespace hilgate::engine

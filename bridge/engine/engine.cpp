@@ -6,6 +6,7 @@
 #include <sys/epoll.h>
 
 #include "bridge/config/toml_reader.hpp"
+#include "bridge/engine/control.hpp"
 #include "bridge/engine/model_setup.hpp"
 
 namespace hilgate::engine {
@@ -105,7 +106,7 @@ Engine::Engine(const config::BridgeConfig& config, RunOptions options)
     for (auto& m : modbus_) m->start();
 }
 
-Engine::~Engine() = default;
+Engine::~Engine() { control_.reset(); }
 
 // Simulation time advances by whole model steps on the tick, so a process that is held up slows the
 // simulation down instead of jumping it (which would make every stream look stale); between ticks it is
@@ -215,6 +216,8 @@ void Engine::run() {
         loop_.add(p->read_fd(), EPOLLIN, [this, p](std::uint32_t) { p->on_readable(clock_s(), *this); });
         if (p->readback_fd() >= 0) loop_.add(p->readback_fd(), EPOLLIN, [p](std::uint32_t) { p->on_readback(); });
     }
+    if (!config_->bench.control_socket.empty())
+        control_ = std::make_unique<ControlServer>(config_->bench.control_socket, *this, loop_);
     tick_ns_ = monotonic_ns();
     step_models(0.0);
     const auto tick_ns = static_cast<std::int64_t>(model_dt_s_ / speed_ * 1e9);

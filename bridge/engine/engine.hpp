@@ -51,6 +51,7 @@ public:
     const std::vector<std::unique_ptr<A429Port>>& a429_ports() const { return a429_; }
     const std::vector<std::unique_ptr<ModbusServerPort>>& modbus_servers() const { return modbus_; }
     const Campaign& campaign() const { return *campaign_; }
+    Campaign& campaign_for_control() { return *campaign_; }
     bool interrupted() const { return loop_.stopped_by_signal(); }
     std::uint64_t late_ticks() const { return late_ticks_; }
     std::uint64_t model_steps() const { return model_steps_; }
@@ -93,6 +94,7 @@ private:
     std::uint64_t late_ticks_ = 0, model_steps_ = 0, held_ticks_ = 0;
     std::function<void()> status_printer_;
     std::vector<RunObserver*> observers_;
+    std::unique_ptr<class ControlServer> control_;
     std::size_t events_reported_ = 0;
     std::vector<bool> fault_active_;
 };

@@ -12,16 +12,35 @@ namespace {
 // The [[fault]] entries of a configuration bound to the model outputs they target.
 class ConfiguredCampaign final : public Campaign {
 public:
-    ConfiguredCampaign(const config::ModelConfig& mc, std::uint64_t run_seed) : bus_faults_(mc.bus_faults) {
-        for (const auto& f : mc.faults) {
-            Target* target = find(f.target);
-            if (!target) {
-                targets_.push_back(Target{f.target, {}, models::Rng(run_seed ^ std::hash<std::string>{}(f.target))});
-                target = &targets_.back();
-            }
-            target->faults.push_back(config::build_fault(f));
-        }
+    ConfiguredCampaign(const config::ModelConfig& mc, std::uint64_t run_seed) : run_seed_(run_seed) {
+        add(mc, false);
         rng_ = models::Rng(run_seed ^ 0xB5F4u);
+    }
+
+    void inject(const config::ModelConfig& faults) override { add(faults, true); }
+
+    std::size_t clear_injected(double t_s) override {
+        for (auto w : windows_of_injected()) {
+            if (w.start_s > t_s) continue;  // never started: nothing happened
+            w.end_s = std::min(w.end_s, t_s);
+            cleared_.push_back(std::move(w));
+        }
+        std::size_t n = 0;
+        for (auto& t : targets_) {
+            for (std::size_t i = t.faults.size(); i-- > 0;) {
+                if (!t.injected[i]) continue;
+                t.faults.erase(t.faults.begin() + static_cast<std::ptrdiff_t>(i));
+                t.injected.erase(t.injected.begin() + static_cast<std::ptrdiff_t>(i));
+                ++n;
+            }
+        }
+        for (std::size_t i = bus_faults_.size(); i-- > 0;) {
+            if (!bus_injected_[i]) continue;
+            bus_faults_.erase(bus_faults_.begin() + static_cast<std::ptrdiff_t>(i));
+            bus_injected_.erase(bus_injected_.begin() + static_cast<std::ptrdiff_t>(i));
+            ++n;
+        }
+        return n;
     }
 
     std::optional<double> apply(std::string_view target, double t_s, double value) override {
@@ -51,9 +70,20 @@ public:
     }
 
     std::vector<FaultWindow> windows() const override {
+        std::vector<FaultWindow> out = collect(false);
+        out.insert(out.end(), cleared_.begin(), cleared_.end());
+        return out;
+    }
+
+    std::vector<FaultWindow> windows_of_injected() const { return collect(true); }
+
+    // The windows of the configured faults, or (injected_only) of those added at run time.
+    std::vector<FaultWindow> collect(bool injected_only) const {
         std::vector<FaultWindow> out;
         for (const auto& t : targets_) {
-            for (const auto& f : t.faults) {
+            for (std::size_t i = 0; i < t.faults.size(); ++i) {
+                if (injected_only && !t.injected[i]) continue;
+                const auto& f = t.faults[i];
                 const auto& a = f.activation();
                 if (!a.triggered()) continue;
                 const double base = a.trigger().kind == models::Trigger::Kind::time ? 0.0 : a.trigger_time_s();
@@ -62,7 +92,9 @@ public:
                                base + a.schedule().end_s});
             }
         }
-        for (const auto& b : bus_faults_) {
+        for (std::size_t i = 0; i < bus_faults_.size(); ++i) {
+            if (injected_only && !bus_injected_[i]) continue;
+            const auto& b = bus_faults_[i];
             const auto& a = b.fault.activation;
             if (!a.triggered()) continue;
             const double base = a.trigger().kind == models::Trigger::Kind::time ? 0.0 : a.trigger_time_s();
@@ -80,7 +112,27 @@ private:
         std::string name;
         std::vector<models::Fault> faults;
         models::Rng rng;
+        std::vector<bool> injected;  // beside faults: added at run time (cleared by `hilgate ctl clear`)
     };
+    void add(const config::ModelConfig& mc, bool injected) {
+        for (const auto& f : mc.faults) {
+            Target* target = find(f.target);
+            if (!target) {
+                targets_.push_back(
+                    Target{f.target, {}, models::Rng(run_seed_ ^ std::hash<std::string>{}(f.target)), {}});
+                target = &targets_.back();
+            }
+            target->faults.push_back(config::build_fault(f));
+            target->injected.push_back(injected);
+        }
+        for (const auto& b : mc.bus_faults) {
+            bus_faults_.push_back(b);
+            bus_injected_.push_back(injected);
+        }
+    }
+    std::uint64_t run_seed_;
+    std::vector<bool> bus_injected_;
+    std::vector<FaultWindow> cleared_;
     Target* find(std::string_view name) {
         for (auto& t : targets_)
             if (t.name == name) return &t;
