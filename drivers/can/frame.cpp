@@ -6,7 +6,7 @@ namespace hilgate::can {
 
 bool same_on_wire(const CanFrame& a, const CanFrame& b) {
     if (a.id != b.id || a.extended != b.extended || a.rtr != b.rtr || a.fd != b.fd || a.error != b.error ||
-        a.len != b.len || (a.fd && a.fd_flags != b.fd_flags))
+        a.len != b.len || (a.fd && (a.fd_flags | kFdFrameFormat) != (b.fd_flags | kFdFrameFormat)))
         return false;
     if (a.rtr) return true;
     return std::equal(a.data.begin(), a.data.begin() + a.len, b.data.begin());

@@ -31,7 +31,8 @@ struct CanFrame {
         0;  // capture time, CLOCK_REALTIME ns (kernel timestamp where the bus gives one)
 };
 
-// Frames compare on what travels on the wire; the capture time is not part of the frame's identity.
+// Frames compare on what travels on the wire; the capture time is not part of the frame's identity, and FDF
+// is implied by `fd` (the kernel adds it on receive).
 bool same_on_wire(const CanFrame& a, const CanFrame& b);
 
 // Valid FD payload lengths are 0..8, 12, 16, 20, 24, 32, 48, 64.
