@@ -45,9 +45,9 @@ TEST_CASE("monitor table: too fast, late within a window, then stale") {
 TEST_CASE("monitor table: converter timestamps win over host time, and wrap at 31 bits") {
     MonitorTable t(LabelDb::builtin().view());
     t.add(at_ts(kAlt50, 0x7FFFFFF0u), 0);
-    t.add(at_ts(kAlt50, 0x00009C30u), 0);  // 40,000 + 16 µs later across the wrap, host saw both at once
+    t.add(at_ts(kAlt50, 0x00009C30u), 0);  // 16 µs to the wrap + 0x9C30 = 39,984 µs: 40 ms, host saw both at once
     const auto r = t.snapshot(1000)[0];
-    CHECK(*r.min_interval_ms == doctest::Approx(40.016));
+    CHECK(*r.min_interval_ms == doctest::Approx(40.0));
     MonitorTable host(LabelDb::builtin().view());
     host.add({kAlt50, 0, {}}, 0);
     host.add({kAlt50, 0, {}}, 45000);
