@@ -35,7 +35,8 @@ if(HILGATE_HARDWARE)
 endif()
 
 enable_testing()
-add_subdirectory(tests)
+# bench/ before tests/: the VM tests run the CAN forwarding harness built there.
 if(HILGATE_BENCH AND NOT HILGATE_FUZZ)
   add_subdirectory(bench)
 endif()
+add_subdirectory(tests)

@@ -1,4 +1,4 @@
-"""Load generation and loss/latency analysis for can_forward_perf_vmtest.sh (candump -L logs)."""
+"""Load generation and loss/latency analysis for can_forward_perf_bench.sh (candump -L logs)."""
 import argparse
 import re
 import struct

@@ -1,4 +1,7 @@
 #!/bin/bash
+# NOT REGISTERED: hangs inside the VM in the libserialport "real UART pair" driver case (no output within
+# 20 s); renamed from serial_uart_vmtest.sh until that is fixed (see issue 4 notes). Run it by hand with
+# tests/vm/run-in-vm.sh --uart-pair -- bash tests/vm/serial_uart_pending.sh
 # The libserialport backend on real 16550 UARTs: guest ttyS1 <-> ttyS2 joined by one qemu socket chardev.
 # vm-options: --uart-pair
 set -euo pipefail

@@ -1,4 +1,6 @@
 #!/bin/bash
+# A BENCHMARK, not a CTest test (a performance target is not a pass/fail test on a shared TCG VM). Run:
+#   HILGATE_BUILD_DIR=build HILGATE_CAN_FORWARD=build/bench/bench_can_forward tests/vm/run-in-vm.sh --vcan 8 -- bash tests/vm/can_forward_perf_bench.sh
 # vm-options: --vcan 8
 # Forwarding at 100 % load of a 1 Mbit/s bus (8,000 frames/s) on 4 buses at once, vcanN -> vcanN+4, measured
 # side by side in one VM run for the kernel's cangw, hilgate's SocketCanBus forwarder (CANaerospace decode ->
