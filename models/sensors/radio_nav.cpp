@@ -126,12 +126,11 @@ class Doppler final : public ChannelSensor {
     double max_roll_rad_;
 };
 
-class ShortRangeNav final : public ChannelSensor {
-  public:
-    ShortRangeNav(const Params& p, std::uint64_t seed)
-        : beacon_({param(p, "beacon_lat_deg") * kDeg, param(p, "beacon_lon_deg") * kDeg,
-                   param(p, "beacon_height_m")}),
-          max_range_m_(param(p, "max_range_m")) {
+// A ranging sensor's two channels (range_m, azimuth_deg): one error set and one dynamic link from the
+// parameters; the azimuth wraps as the sensor reports it (a beacon's 0..360, a radar's +-180 off the nose).
+class RangeAzimuthSensor : public ChannelSensor {
+  protected:
+    RangeAzimuthSensor(const Params& p, std::uint64_t seed, Wrap azimuth_wrap) {
         const auto d = lag_or_pulse(param(p, "time_constant_s"), param(p, "pulse_rate_hz"));
         auto errors = [&](std::string_view prefix, std::string_view unit) {
             ChannelErrors e = channel_errors(p, prefix, unit);
@@ -139,9 +138,17 @@ class ShortRangeNav final : public ChannelSensor {
             return e;
         };
         add_output("range_m", "m", Channel(errors("range_", "_m"), d, Wrap::none, mix_seed(seed, 1)));
-        add_output("azimuth_deg", "deg",
-                   Channel(errors("azimuth_", "_deg"), d, Wrap::deg360, mix_seed(seed, 2)));
+        add_output("azimuth_deg", "deg", Channel(errors("azimuth_", "_deg"), d, azimuth_wrap, mix_seed(seed, 2)));
     }
+};
+
+class ShortRangeNav final : public RangeAzimuthSensor {
+  public:
+    ShortRangeNav(const Params& p, std::uint64_t seed)
+        : RangeAzimuthSensor(p, seed, Wrap::deg360),
+          beacon_({param(p, "beacon_lat_deg") * kDeg, param(p, "beacon_lon_deg") * kDeg,
+                   param(p, "beacon_height_m")}),
+          max_range_m_(param(p, "max_range_m")) {}
     void step(const TruthState& s, double dt_s) override {
         const auto los = detail::sight_from(beacon_, s);
         channels_[0].step(los.range_m, dt_s);
@@ -181,22 +188,13 @@ class HyperbolicNav final : public ChannelSensor {
     double lat1_, lon1_, lat2_, lon2_, max_range_m_;
 };
 
-class Radar final : public ChannelSensor {
+class Radar final : public RangeAzimuthSensor {
   public:
     Radar(const Params& p, std::uint64_t seed)
-        : landmark_({param(p, "landmark_lat_deg") * kDeg, param(p, "landmark_lon_deg") * kDeg,
+        : RangeAzimuthSensor(p, seed, Wrap::deg180),
+          landmark_({param(p, "landmark_lat_deg") * kDeg, param(p, "landmark_lon_deg") * kDeg,
                      param(p, "landmark_height_m")}),
-          max_range_m_(param(p, "max_range_m")) {
-        const auto d = lag_or_pulse(param(p, "time_constant_s"), param(p, "pulse_rate_hz"));
-        auto errors = [&](std::string_view prefix, std::string_view unit) {
-            ChannelErrors e = channel_errors(p, prefix, unit);
-            e.bias_interval_s = param(p, "bias_interval_s");
-            return e;
-        };
-        add_output("range_m", "m", Channel(errors("range_", "_m"), d, Wrap::none, mix_seed(seed, 1)));
-        add_output("azimuth_deg", "deg",
-                   Channel(errors("azimuth_", "_deg"), d, Wrap::deg180, mix_seed(seed, 2)));
-    }
+          max_range_m_(param(p, "max_range_m")) {}
     void step(const TruthState& s, double dt_s) override {
         const auto los = detail::sight_to(s, landmark_.ecef);
         channels_[0].step(los.range_m, dt_s);
