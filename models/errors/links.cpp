@@ -42,16 +42,6 @@ void SecondOrderLink::update(double dt_s) {
     gamma_[1] = r0;
 }
 
-double SecondOrderLink::step(double u, double dt_s) {
-    if (!primed_) reset(u);
-    update(dt_s);
-    const double y = phi_[0] * y_ + phi_[1] * v_ + gamma_[0] * u;
-    const double v = phi_[2] * y_ + phi_[3] * v_ + gamma_[1] * u;
-    y_ = y;
-    v_ = v;
-    return y_;
-}
-
 void SecondOrderLink::discrete(double dt_s, double phi[4], double gamma[2]) {
     update(dt_s);
     for (int i = 0; i < 4; ++i) phi[i] = phi_[i];

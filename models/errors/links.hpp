@@ -65,7 +65,15 @@ class SecondOrderLink {
     bool primed() const { return primed_; }
     double output() const { return y_; }
     double rate() const { return v_; }
-    double step(double u, double dt_s);
+    double step(double u, double dt_s) {
+        if (!primed_) reset(u);
+        if (dt_s != cached_dt_) update(dt_s);
+        const double y = phi_[0] * y_ + phi_[1] * v_ + gamma_[0] * u;
+        const double v = phi_[2] * y_ + phi_[3] * v_ + gamma_[1] * u;
+        y_ = y;
+        v_ = v;
+        return y_;
+    }
     // Discrete transition (row major 2x2) and input vector for dt_s; used for stationary variances.
     void discrete(double dt_s, double phi[4], double gamma[2]);
 

@@ -14,9 +14,15 @@ class RandomConstant {
     RandomConstant(double sigma, double interval_s) : sigma_(sigma), interval_s_(interval_s) {}
     double sigma() const { return sigma_; }
     double value() const { return value_; }
-    double step(double dt_s, Rng& rng);
+    double step(double dt_s, Rng& rng) {
+        if (sigma_ <= 0.0) return 0.0;
+        age_s_ += dt_s;
+        if (!drawn_ || (interval_s_ > 0.0 && age_s_ >= interval_s_)) redraw(rng);
+        return value_;
+    }
 
   private:
+    void redraw(Rng& rng);
     double sigma_ = 0.0;
     double interval_s_ = 0.0;
     double age_s_ = 0.0;
@@ -44,9 +50,19 @@ class GaussMarkov {
     double sigma() const { return sigma_; }
     double tau_s() const { return tau_s_; }
     double value() const { return value_; }
-    double step(double dt_s, Rng& rng);
+    double step(double dt_s, Rng& rng) {
+        if (sigma_ <= 0.0) return 0.0;
+        if (!started_) {
+            value_ = rng.normal(sigma_);
+            started_ = true;
+        }
+        if (dt_s != cached_dt_) discretise(dt_s);
+        value_ = phi_ * value_ + q_ * rng.normal();
+        return value_;
+    }
 
   private:
+    void discretise(double dt_s);
     double sigma_ = 0.0;
     double tau_s_ = 1.0;
     double value_ = 0.0;

@@ -6,41 +6,31 @@
 namespace hilgate::models {
 namespace {
 
-constexpr int kLayers = 128;
+constexpr int kLayers = detail::ZigguratTables::kLayers;
 constexpr double kR = 3.442619855899;  // start of the tail for 128 layers
 constexpr double kArea = 9.91256303526217e-3;
 
-struct ZigguratTables {
-    std::array<std::uint64_t, kLayers> k{};
-    std::array<double, kLayers> w{};
-    std::array<double, kLayers> f{};
-    ZigguratTables() {
-        constexpr double m = 9007199254740992.0;  // 2^53: we draw 53-bit magnitudes
-        double dn = kR;
-        double tn = dn;
-        const double q = kArea / std::exp(-0.5 * dn * dn);
-        k[0] = static_cast<std::uint64_t>((dn / q) * m);
-        k[1] = 0;
-        w[0] = q / m;
-        w[kLayers - 1] = dn / m;
-        f[0] = 1.0;
-        f[kLayers - 1] = std::exp(-0.5 * dn * dn);
-        for (int i = kLayers - 2; i >= 1; --i) {
-            dn = std::sqrt(-2.0 * std::log(kArea / dn + std::exp(-0.5 * dn * dn)));
-            k[i + 1] = static_cast<std::uint64_t>((dn / tn) * m);
-            tn = dn;
-            f[i] = std::exp(-0.5 * dn * dn);
-            w[i] = dn / m;
-        }
-    }
-};
-
-const ZigguratTables& tables() {
-    static const ZigguratTables t;
-    return t;
-}
-
 }  // namespace
+
+detail::ZigguratTables::ZigguratTables() {
+    constexpr double m = 9007199254740992.0;  // 2^53: we draw 53-bit magnitudes
+    double dn = kR;
+    double tn = dn;
+    const double q = kArea / std::exp(-0.5 * dn * dn);
+    k[0] = static_cast<std::uint64_t>((dn / q) * m);
+    k[1] = 0;
+    w[0] = q / m;
+    w[kLayers - 1] = dn / m;
+    f[0] = 1.0;
+    f[kLayers - 1] = std::exp(-0.5 * dn * dn);
+    for (int i = kLayers - 2; i >= 1; --i) {
+        dn = std::sqrt(-2.0 * std::log(kArea / dn + std::exp(-0.5 * dn * dn)));
+        k[i + 1] = static_cast<std::uint64_t>((dn / tn) * m);
+        tn = dn;
+        f[i] = std::exp(-0.5 * dn * dn);
+        w[i] = dn / m;
+    }
+}
 
 void Rng::reseed(std::uint64_t seed) {
     std::uint64_t sm = seed;
@@ -57,18 +47,21 @@ double Rng::normal_tail(bool negative) {
     return negative ? -(kR + x) : kR + x;
 }
 
-double Rng::normal() {
-    const auto& t = tables();
+// A draw outside its layer's rectangle: the base layer's tail, or the wedge test; a rejected draw starts
+// over.
+double Rng::normal_outside(std::uint64_t bits) {
+    const auto& t = detail::ziggurat_tables();
     for (;;) {
-        const std::uint64_t bits = next_u64();
         const int layer = static_cast<int>(bits & 0x7F);
         const bool negative = (bits & 0x80) != 0;
-        const std::uint64_t magnitude = bits >> 11;  // 53 bits
-        const double x = static_cast<double>(magnitude) * t.w[layer];
-        if (magnitude < t.k[layer]) return negative ? -x : x;
+        const std::uint64_t magnitude = bits >> 11;
+        const double x = static_cast<double>(magnitude) * t.w[static_cast<std::size_t>(layer)];
+        if (magnitude < t.k[static_cast<std::size_t>(layer)]) return negative ? -x : x;
         if (layer == 0) return normal_tail(negative);
         const double fx = std::exp(-0.5 * x * x);
-        if (t.f[layer] + uniform() * (t.f[layer - 1] - t.f[layer]) < fx) return negative ? -x : x;
+        const auto i = static_cast<std::size_t>(layer);
+        if (t.f[i] + uniform() * (t.f[i - 1] - t.f[i]) < fx) return negative ? -x : x;
+        bits = next_u64();
     }
 }
 

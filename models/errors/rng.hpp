@@ -2,6 +2,7 @@
 // Deterministic random numbers: xoshiro256** seeded through splitmix64, and our own normal generator, so one
 // seed gives bit-identical streams on every standard library (std::normal_distribution is
 // implementation-defined).
+#include <array>
 #include <cstdint>
 
 namespace hilgate::models {
@@ -27,6 +28,22 @@ constexpr std::uint64_t name_seed(const char* text, std::size_t size) {
     return h;
 }
 
+namespace detail {
+// Ziggurat layers (128, Marsaglia & Tsang 2000) for 53-bit magnitudes: k = acceptance bounds, w = widths,
+// f = densities at the layer edges. Built once, on first use.
+struct ZigguratTables {
+    static constexpr int kLayers = 128;
+    std::array<std::uint64_t, kLayers> k{};
+    std::array<double, kLayers> w{};
+    std::array<double, kLayers> f{};
+    ZigguratTables();
+};
+inline const ZigguratTables& ziggurat_tables() {
+    static const ZigguratTables t;
+    return t;
+}
+}  // namespace detail
+
 class Rng {
   public:
     explicit Rng(std::uint64_t seed = 0) { reseed(seed); }
@@ -45,12 +62,24 @@ class Rng {
     }
     // Uniform on [0, 1) with 53 random bits.
     double uniform() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
-    // Standard normal (ziggurat, 128 layers, Marsaglia & Tsang 2000).
-    double normal();
+    // Standard normal (ziggurat, 128 layers, Marsaglia & Tsang 2000). The rectangle test (~99 % of draws) is
+    // inline; wedges and the tail are out of line.
+    double normal() {
+        const auto& t = detail::ziggurat_tables();
+        const std::uint64_t bits = next_u64();
+        const unsigned layer = static_cast<unsigned>(bits & 0x7F);
+        const std::uint64_t magnitude = bits >> 11;  // 53 bits
+        if (magnitude < t.k[layer]) {
+            const double x = static_cast<double>(magnitude) * t.w[layer];
+            return (bits & 0x80) != 0 ? -x : x;
+        }
+        return normal_outside(bits);
+    }
     double normal(double sigma) { return sigma * normal(); }
 
   private:
     static constexpr std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+    double normal_outside(std::uint64_t bits);
     double normal_tail(bool negative);
     std::uint64_t s_[4]{};
 };

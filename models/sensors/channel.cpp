@@ -19,7 +19,8 @@ Channel::Channel(ChannelErrors errors, ChannelDynamics dynamics, Wrap wrap, std:
       lag_ref_(dynamics.time_constant_s),
       lag_real_(dynamics.time_constant_s),
       link_ref_(dynamics.omega_radps, dynamics.zeta),
-      link_real_(dynamics.omega_radps, dynamics.zeta) {}
+      link_real_(dynamics.omega_radps, dynamics.zeta),
+      noise_fraction_(errors.noise_percent / 100.0) {}
 
 Reference Channel::reference() const {
     const double noise = errors_.noise_sigma + errors_.noise_percent / 100.0 * magnitude_;
@@ -45,8 +46,7 @@ void Channel::set_second_order(double omega_radps, double zeta) {
     gain_dt_ = -1.0;
 }
 
-double Channel::noise_input_scale(double dt_s) {
-    if (dt_s == gain_dt_) return noise_scale_;
+double Channel::new_noise_scale(double dt_s) {
     gain_dt_ = dt_s;
     double gain = 1.0;
     if (dynamics_.kind == LinkKind::first_order && dynamics_.time_constant_s > 0.0)
@@ -69,6 +69,11 @@ double Channel::wrap(double deg) const {
     return deg;
 }
 
+// Output of the pass-through and pulse forms: truth plus every error term.
+inline double Channel::emit(double truth, double constant, double slow, double noise_sigma) {
+    return truth + constant + slow + (noise_sigma > 0.0 ? rng_.normal(noise_sigma) : 0.0);
+}
+
 void Channel::step(double truth, double dt_s) {
     // Angles are followed unwrapped so a lag does not sweep through 0/360.
     if (wrap_ != Wrap::none && started_) truth = last_truth_ + wgs84::wrap_180(truth - last_truth_);
@@ -76,20 +81,20 @@ void Channel::step(double truth, double dt_s) {
     const double magnitude = std::abs(truth);
     const double constant = bias_.step(dt_s, rng_) + bias_rel_.step(dt_s, rng_) * magnitude;
     const double slow = markov_.step(dt_s, rng_);
-    const double noise_sigma = errors_.noise_sigma + errors_.noise_percent / 100.0 * magnitude;
+    const double noise_sigma = errors_.noise_sigma + noise_fraction_ * magnitude;
     magnitude_ = magnitude;
     double ref = truth;
     double real = truth;
     switch (dynamics_.kind) {
         case LinkKind::none:
-            real = truth + constant + slow + (noise_sigma > 0.0 ? rng_.normal(noise_sigma) : 0.0);
+            real = emit(truth, constant, slow, noise_sigma);
             break;
         case LinkKind::pulse:
             since_pulse_s_ += dt_s;
             // Between reply pulses the output (and its reference) holds the last pulse's value.
             if (started_ && since_pulse_s_ < dynamics_.pulse_period_s) return;
             since_pulse_s_ = started_ ? std::fmod(since_pulse_s_, dynamics_.pulse_period_s) : 0.0;
-            real = truth + constant + slow + (noise_sigma > 0.0 ? rng_.normal(noise_sigma) : 0.0);
+            real = emit(truth, constant, slow, noise_sigma);
             break;
         case LinkKind::first_order: {
             const double w = noise_sigma > 0.0 ? rng_.normal(noise_sigma * noise_input_scale(dt_s)) : 0.0;

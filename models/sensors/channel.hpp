@@ -47,8 +47,10 @@ class Channel {
     const ChannelErrors& errors() const { return errors_; }
 
   private:
-    double noise_input_scale(double dt_s);
+    double noise_input_scale(double dt_s) { return dt_s == gain_dt_ ? noise_scale_ : new_noise_scale(dt_s); }
+    double new_noise_scale(double dt_s);
     double wrap(double deg) const;
+    double emit(double truth, double constant, double slow, double noise_sigma);
     ChannelErrors errors_;
     ChannelDynamics dynamics_;
     Wrap wrap_ = Wrap::none;
@@ -57,6 +59,7 @@ class Channel {
     GaussMarkov markov_;
     FirstOrderLag lag_ref_, lag_real_;
     SecondOrderLink link_ref_, link_real_;
+    double noise_fraction_ = 0.0;  // noise_percent / 100
     double gain_dt_ = -1.0;
     double noise_scale_ = 1.0;
     double since_pulse_s_ = 0.0;

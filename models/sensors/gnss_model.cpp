@@ -8,6 +8,7 @@
 #include "models/sensors/channel.hpp"
 #include "models/sensors/factories.hpp"
 #include "models/sensors/gnss.hpp"
+#include "models/sensors/nav_truth.hpp"
 
 namespace hilgate::models {
 namespace {
@@ -104,14 +105,14 @@ class GnssReceiver final : public SensorModel {
             fix(s);
         }
         started_ = true;
-        truth_ = s;
+        truth_ = detail::NavTruth(s);
     }
 
     Reference reference(std::size_t i) const override {
-        const TruthState& s = truth_;
+        const detail::NavTruth& s = truth_;
         const double uere = std::sqrt(noise_ * noise_ + sigma_bias_ * sigma_bias_);
-        const double m = wgs84::meridian_radius_m(s.lat_rad) + s.height_m;
-        const double n = (wgs84::prime_vertical_radius_m(s.lat_rad) + s.height_m) * std::cos(s.lat_rad);
+        const double m = s.north_radius_m();
+        const double n = s.east_radius_m();
         const auto& c = sol_.cofactor_ned;
         const double gs_cof = 0.5 * (c[0] + c[4]);
         switch (i) {
@@ -148,15 +149,12 @@ class GnssReceiver final : public SensorModel {
     }
 
     double realisation(std::size_t i) const override {
-        const TruthState& s = truth_;
+        const detail::NavTruth& s = truth_;
         switch (i) {
             case kLat:
-                return (s.lat_rad + err_ned_[0] / (wgs84::meridian_radius_m(s.lat_rad) + s.height_m)) *
-                       kRad2Deg;
+                return (s.lat_rad + err_ned_[0] / s.north_radius_m()) * kRad2Deg;
             case kLon:
-                return (s.lon_rad + err_ned_[1] / ((wgs84::prime_vertical_radius_m(s.lat_rad) + s.height_m) *
-                                                   std::cos(s.lat_rad))) *
-                       kRad2Deg;
+                return (s.lon_rad + err_ned_[1] / s.east_radius_m()) * kRad2Deg;
             case kHeight:
                 return s.height_m - err_ned_[2];
             case kVn:
@@ -234,7 +232,7 @@ class GnssReceiver final : public SensorModel {
     std::size_t visible_ = 0;
     gnss::Solution sol_;
     wgs84::Vec3 err_ned_{}, verr_ned_{};
-    TruthState truth_;
+    detail::NavTruth truth_;
     std::vector<OutputInfo> outputs_;
 };
 

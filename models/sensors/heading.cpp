@@ -35,7 +35,7 @@ class HeadingSystem final : public SensorModel {
     HeadingSystem(const Params& p, std::uint64_t seed)
         : rng_(seed),
           magnetic_(param(p, "magnetic") != 0.0),
-          compensator_lat_(param(p, "compensator_latitude_deg") * kDeg),
+          sin_compensator_lat_(std::sin(param(p, "compensator_latitude_deg") * kDeg)),
           s0_(param(p, "initial_error_sigma_deg") * kDeg),
           sc_(param(p, "drift_sigma_degph") * kDegPerHour),
           drift_markov_(param(p, "drift_markov_sigma_degph") * kDegPerHour, param(p, "drift_markov_tau_s")),
@@ -52,11 +52,14 @@ class HeadingSystem final : public SensorModel {
     const std::vector<OutputInfo>& outputs() const override { return outputs_; }
 
     void step(const TruthState& s, double dt_s) override {
+        const double sin_lat = -s.ecef_to_ned[8];
         const double lon_rate =
             s.v_east_mps /
-            ((wgs84::prime_vertical_radius_from_sin_m(-s.ecef_to_ned[8]) + s.height_m) * s.ecef_to_ned[2]);
-        const double methodical = heading::methodical_rate_radps(s.lat_rad, lon_rate, compensator_lat_);
-        const double cardan = heading::cardan_error_rad(s.heading_rad, s.roll_rad);
+            ((wgs84::prime_vertical_radius_from_sin_m(sin_lat) + s.height_m) * s.ecef_to_ned[2]);
+        const double methodical =
+            heading::methodical_rate_from_sin_radps(sin_lat, lon_rate, sin_compensator_lat_);
+        const double cardan =
+            heading::cardan_error_rad(s.heading_rad, s.sin_heading, s.cos_heading, s.cos_roll);
         const double drift = drift_const_ + drift_markov_.step(dt_s, rng_);
         if (started_) {
             elapsed_s_ += dt_s;
@@ -102,7 +105,7 @@ class HeadingSystem final : public SensorModel {
 
     Rng rng_;
     bool magnetic_;
-    double compensator_lat_, s0_, sc_;
+    double sin_compensator_lat_, s0_, sc_;
     GaussMarkov drift_markov_;
     double tc_, limit_, smb_;
     GaussMarkov mag_markov_;

@@ -7,6 +7,7 @@
 #include "models/errors/processes.hpp"
 #include "models/sensors/channel.hpp"
 #include "models/sensors/factories.hpp"
+#include "models/sensors/nav_truth.hpp"
 #include "models/truth/wgs84.hpp"
 
 namespace hilgate::models {
@@ -87,7 +88,7 @@ class FullIns final : public SensorModel {
             elapsed_s_ += dt_s;
         }
         started_ = true;
-        truth_ = s;
+        truth_ = detail::NavTruth(s);
         r_ = r;
         g_ = g;
         nu_ = nu;
@@ -104,16 +105,12 @@ class FullIns final : public SensorModel {
         const double sphi = std::sqrt(sq(c * sphi0_) + sq(nu_ * sn / g_ * sv0_) + sq((1 - c) / g_ * sa_) +
                                       sq(r_ * nu_ * sn / g_ * sg_));
         const double spsi = std::sqrt(sq(spsi0_) + sq(t * saz_));
-        const TruthState& s = truth_;
+        const detail::NavTruth& s = truth_;
         switch (i) {
             case 0:
-                return {s.lat_rad * kRad2Deg,
-                        sp / (wgs84::meridian_radius_m(s.lat_rad) + s.height_m) * kRad2Deg};
+                return {s.lat_rad * kRad2Deg, sp / s.north_radius_m() * kRad2Deg};
             case 1:
-                return {s.lon_rad * kRad2Deg,
-                        sp /
-                            ((wgs84::prime_vertical_radius_m(s.lat_rad) + s.height_m) * std::cos(s.lat_rad)) *
-                            kRad2Deg};
+                return {s.lon_rad * kRad2Deg, sp / s.east_radius_m() * kRad2Deg};
             case 2:
                 return {s.v_north_mps, sv};
             case 3:
@@ -128,15 +125,13 @@ class FullIns final : public SensorModel {
     }
 
     double realisation(std::size_t i) const override {
-        const TruthState& s = truth_;
-        const double cp = std::cos(s.heading_rad), sp = std::sin(s.heading_rad);
+        const detail::NavTruth& s = truth_;
+        const double cp = s.cos_heading, sp = s.sin_heading;
         switch (i) {
             case 0:
-                return (s.lat_rad + north_.p / (wgs84::meridian_radius_m(s.lat_rad) + s.height_m)) * kRad2Deg;
+                return (s.lat_rad + north_.p / s.north_radius_m()) * kRad2Deg;
             case 1:
-                return (s.lon_rad + east_.p / ((wgs84::prime_vertical_radius_m(s.lat_rad) + s.height_m) *
-                                               std::cos(s.lat_rad))) *
-                       kRad2Deg;
+                return (s.lon_rad + east_.p / s.east_radius_m()) * kRad2Deg;
             case 2:
                 return s.v_north_mps + north_.v;
             case 3:
@@ -171,7 +166,7 @@ class FullIns final : public SensorModel {
     double sa_, sg_, saz_, sp0_, sv0_, sphi0_, spsi0_;
     double elapsed_s_ = 0.0, dt_cached_ = -1.0, nu_ = 1.24e-3, c_ = 1.0, s_ = 0.0, r_ = 6.371e6, g_ = 9.81;
     bool started_ = false;
-    TruthState truth_;
+    detail::NavTruth truth_;
 };
 
 class SimplifiedIns final : public ChannelSensor {

@@ -1,5 +1,6 @@
 // Seed 3.4 (Doppler), 3.5 (short-range radio navigation), 3.6 (long-range hyperbolic), 3.7 (radar and
 // inter-aircraft navigation).
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -138,7 +139,8 @@ class RangeAzimuthSensor : public ChannelSensor {
             return e;
         };
         add_output("range_m", "m", Channel(errors("range_", "_m"), d, Wrap::none, mix_seed(seed, 1)));
-        add_output("azimuth_deg", "deg", Channel(errors("azimuth_", "_deg"), d, azimuth_wrap, mix_seed(seed, 2)));
+        add_output("azimuth_deg", "deg",
+                   Channel(errors("azimuth_", "_deg"), d, azimuth_wrap, mix_seed(seed, 2)));
     }
 };
 
@@ -166,10 +168,8 @@ class ShortRangeNav final : public RangeAzimuthSensor {
 class HyperbolicNav final : public ChannelSensor {
   public:
     HyperbolicNav(const Params& p, std::uint64_t seed)
-        : lat1_(param(p, "station1_lat_deg") * kDeg),
-          lon1_(param(p, "station1_lon_deg") * kDeg),
-          lat2_(param(p, "station2_lat_deg") * kDeg),
-          lon2_(param(p, "station2_lon_deg") * kDeg),
+        : station1_(unit_vector(param(p, "station1_lat_deg") * kDeg, param(p, "station1_lon_deg") * kDeg)),
+          station2_(unit_vector(param(p, "station2_lat_deg") * kDeg, param(p, "station2_lon_deg") * kDeg)),
           max_range_m_(param(p, "max_range_m")) {
         add_output("range_difference_m", "m",
                    Channel(channel_errors(p, "", "_m"),
@@ -177,15 +177,27 @@ class HyperbolicNav final : public ChannelSensor {
                            mix_seed(seed, 1)));
     }
     void step(const TruthState& s, double dt_s) override {
-        // Ground-wave paths: great-circle distances from each station.
-        const double d1 = wgs84::great_circle_distance_m(lat1_, lon1_, s.lat_rad, s.lon_rad);
-        const double d2 = wgs84::great_circle_distance_m(lat2_, lon2_, s.lat_rad, s.lon_rad);
+        // Ground-wave paths: great-circle distances from each station on the mean sphere, from the chord
+        // between unit vectors (the haversine's 2 asin(chord/2) without its four sines).
+        const auto& r = s.ecef_to_ned;  // its last row is minus the unit vector up
+        const wgs84::Vec3 here{-r[6], -r[7], -r[8]};
+        const double d1 = great_circle_m(station1_, here);
+        const double d2 = great_circle_m(station2_, here);
         channels_[0].step(d1 - d2, dt_s);
         available_[0] = d1 <= max_range_m_ && d2 <= max_range_m_;
     }
 
   private:
-    double lat1_, lon1_, lat2_, lon2_, max_range_m_;
+    static wgs84::Vec3 unit_vector(double lat, double lon) {
+        return {std::cos(lat) * std::cos(lon), std::cos(lat) * std::sin(lon), std::sin(lat)};
+    }
+    static double great_circle_m(const wgs84::Vec3& a, const wgs84::Vec3& b) {
+        const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+        return 2.0 * wgs84::kMeanRadius_m *
+               std::asin(std::min(1.0, 0.5 * std::sqrt(dx * dx + dy * dy + dz * dz)));
+    }
+    wgs84::Vec3 station1_, station2_;
+    double max_range_m_;
 };
 
 class Radar final : public RangeAzimuthSensor {

@@ -175,14 +175,16 @@ FlightProfile::Kinematics FlightProfile::kinematics(double t_s) const {
     k.air = air.value;
     k.air_dot = air.rate;
     k.h = settings_.field_elevation_m + vs.integral;
+    k.cos_psi = std::cos(k.psi);
+    k.sin_psi = std::sin(k.psi);
     return k;
 }
 
 void FlightProfile::ground_velocity(const Kinematics& k, double& v_n, double& v_e) const {
     const double above = std::max(0.0, k.h - settings_.field_elevation_m);
     const double w = k.air * (settings_.wind_speed_mps + settings_.wind_shear_mps_per_km * above / 1e3);
-    v_n = k.v * std::cos(k.psi) + w * wind_n_;
-    v_e = k.v * std::sin(k.psi) + w * wind_e_;
+    v_n = k.v * k.cos_psi + w * wind_n_;
+    v_e = k.v * k.sin_psi + w * wind_e_;
 }
 
 // Simpson's rule on the velocity over [t0, t1] (<= 1 s) from a node whose velocity is known; radii from the
@@ -206,7 +208,7 @@ void FlightProfile::fill_motion(const Kinematics& k, TruthState& s) const {
     const double w_dot =
         k.air_dot * (settings_.wind_speed_mps + settings_.wind_shear_mps_per_km * above / 1e3) +
         k.air * settings_.wind_shear_mps_per_km * (above > 0.0 ? k.vs : 0.0) / 1e3;
-    const double cp = std::cos(k.psi), sp = std::sin(k.psi);
+    const double cp = k.cos_psi, sp = k.sin_psi;
     s.v_north_mps = k.v * cp + w * wind_n_;
     s.v_east_mps = k.v * sp + w * wind_e_;
     s.v_down_mps = -k.vs;

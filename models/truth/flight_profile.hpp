@@ -82,6 +82,7 @@ class FlightProfile final : public TruthSource {
     static Node with_radii(Node n);
     struct Kinematics {  // every commanded quantity at one time, with its rate
         double v, v_dot, psi, psi_dot, psi_ddot, vs, vs_dot, air, air_dot, h;
+        double cos_psi, sin_psi;  // both the position integration and the motion need them
     };
     Command command(const Channel& c, std::size_t segment, double tau) const;
     std::size_t segment_at(double t_s) const;

@@ -45,6 +45,12 @@ void complete_truth(TruthState& s, const AtmosphereConditions& atm) {
     const double cp = std::cos(s.heading_rad), sp = std::sin(s.heading_rad);
     const double ct = std::cos(s.pitch_rad), st = std::sin(s.pitch_rad);
     const double cr = std::cos(s.roll_rad), sr = std::sin(s.roll_rad);
+    s.sin_heading = sp;
+    s.cos_heading = cp;
+    s.sin_pitch = st;
+    s.cos_pitch = ct;
+    s.sin_roll = sr;
+    s.cos_roll = cr;
     s.ned_to_body = {ct * cp,
                      ct * sp,
                      -st,

@@ -59,6 +59,9 @@ struct TruthState {
     std::array<double, 3> ecef_m{};
     std::array<double, 9> ecef_to_ned{};
     std::array<double, 9> ned_to_body{};  // attitude rotation (body x forward, y right, z down), row major
+    double sin_heading = 0.0, cos_heading = 1.0;  // of heading_rad, pitch_rad, roll_rad (cardan error, axes)
+    double sin_pitch = 0.0, cos_pitch = 1.0;
+    double sin_roll = 0.0, cos_roll = 1.0;
 
     // The second aircraft (inter-aircraft navigation).
     double other_lat_rad = 0.0;
@@ -76,8 +79,8 @@ struct AtmosphereConditions {
 };
 
 // Fills the derived quantities (pressure altitude, airspeeds, ground speed, track, drift, magnetic heading,
-// specific force, height above terrain, ECEF position and rotation) from position, velocity, attitude,
-// accelerations, wind, terrain.
+// specific force, height above terrain, ECEF position, rotations and attitude sines) from position, velocity,
+// attitude, accelerations, wind, terrain.
 void complete_truth(TruthState& s, const AtmosphereConditions& atmosphere);
 
 // One named truth quantity as it appears in CSV files (`truth.<name>`) and fault conditions.

@@ -99,38 +99,30 @@ double great_circle_distance_m(double lat1, double lon1, double lat2, double lon
     return 2.0 * kMeanRadius_m * std::asin(std::min(1.0, std::sqrt(a)));
 }
 
-double wrap_pi(double a) {
-    if (a > kPi && a <= 3.0 * kPi) return a - 2.0 * kPi;  // common cases skip the slow remainder
-    if (a <= -kPi && a > -3.0 * kPi) return a + 2.0 * kPi;
-    if (a > kPi || a <= -kPi) {
-        a = std::remainder(a, 2.0 * kPi);
-        if (a <= -kPi) a += 2.0 * kPi;
-    }
+namespace detail {
+double wrap_pi_far(double a) {
+    a = std::remainder(a, 2.0 * kPi);
+    if (a <= -kPi) a += 2.0 * kPi;
     return a;
 }
 
-double wrap_two_pi(double a) {
-    if (a >= 0.0 && a < 2.0 * kPi) return a;
+double wrap_two_pi_far(double a) {
     a = std::fmod(a, 2.0 * kPi);
     if (a < 0.0) a += 2.0 * kPi;
     return a >= 2.0 * kPi ? 0.0 : a;
 }
 
-double wrap_360(double deg) {
-    if (deg >= 0.0 && deg < 360.0) return deg;
+double wrap_360_far(double deg) {
     deg = std::fmod(deg, 360.0);
     if (deg < 0.0) deg += 360.0;
     return deg >= 360.0 ? 0.0 : deg;
 }
 
-double wrap_180(double deg) {
-    if (deg > 180.0 && deg <= 540.0) return deg - 360.0;
-    if (deg <= -180.0 && deg > -540.0) return deg + 360.0;
-    if (deg > 180.0 || deg <= -180.0) {
-        deg = std::remainder(deg, 360.0);
-        if (deg <= -180.0) deg += 360.0;
-    }
+double wrap_180_far(double deg) {
+    deg = std::remainder(deg, 360.0);
+    if (deg <= -180.0) deg += 360.0;
     return deg;
 }
+}  // namespace detail
 
 }  // namespace hilgate::models::wgs84

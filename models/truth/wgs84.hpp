@@ -50,13 +50,37 @@ double great_circle_course_rad(double lat1, double lon1, double lat2, double lon
 // Great-circle distance on the mean sphere.
 double great_circle_distance_m(double lat1, double lon1, double lat2, double lon2);
 
+namespace detail {
+double wrap_pi_far(double a);
+double wrap_two_pi_far(double a);
+double wrap_360_far(double deg);
+double wrap_180_far(double deg);
+}  // namespace detail
+
+// Wrapping is on every model's step: the common cases (within one turn) are inline, the rest out of line.
 // Wraps an angle to (-pi, pi].
-double wrap_pi(double a);
+inline double wrap_pi(double a) {
+    if (a > -kPi && a <= kPi) return a;
+    if (a > kPi && a <= 3.0 * kPi) return a - 2.0 * kPi;
+    if (a <= -kPi && a > -3.0 * kPi) return a + 2.0 * kPi;
+    return detail::wrap_pi_far(a);
+}
 // Wraps an angle to [0, 2 pi).
-double wrap_two_pi(double a);
+inline double wrap_two_pi(double a) {
+    if (a >= 0.0 && a < 2.0 * kPi) return a;
+    return detail::wrap_two_pi_far(a);
+}
 // Wraps degrees to [0, 360).
-double wrap_360(double deg);
+inline double wrap_360(double deg) {
+    if (deg >= 0.0 && deg < 360.0) return deg;
+    return detail::wrap_360_far(deg);
+}
 // Wraps degrees to (-180, 180].
-double wrap_180(double deg);
+inline double wrap_180(double deg) {
+    if (deg > -180.0 && deg <= 180.0) return deg;
+    if (deg > 180.0 && deg <= 540.0) return deg - 360.0;
+    if (deg <= -180.0 && deg > -540.0) return deg + 360.0;
+    return detail::wrap_180_far(deg);
+}
 
 }  // namespace hilgate::models::wgs84

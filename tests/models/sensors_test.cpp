@@ -226,6 +226,23 @@ TEST_CASE("reference sigma matches Monte-Carlo spread (short-range nav, radar pe
     }
 }
 
+TEST_CASE("hyperbolic nav: the range difference is the difference of the great-circle distances") {
+    Params p = zero_errors("hyperbolic_nav");
+    p["time_constant_s"] = 0.0;  // pass-through: the output is the geometry itself
+    const double lat1 = 51.5 * kDeg, lon1 = 24.0 * kDeg, lat2 = 50.0 * kDeg, lon2 = 36.2 * kDeg;
+    for (auto [lat, lon] : {std::pair{50.4, 30.45}, std::pair{51.5, 24.0}, std::pair{45.0, 40.0},
+                            std::pair{50.0, 36.2001}, std::pair{-10.0, 120.0}}) {
+        auto m = make_sensor("hyperbolic_nav", p, 1);
+        const TruthState s = steady(lat, lon, 3000.0);
+        m->step(s, 0.1);
+        const double d1 = wgs84::great_circle_distance_m(lat1, lon1, s.lat_rad, s.lon_rad);
+        const double d2 = wgs84::great_circle_distance_m(lat2, lon2, s.lat_rad, s.lon_rad);
+        INFO(lat << " " << lon);
+        CHECK(std::abs(m->realisation(0) - (d1 - d2)) < 1e-6);
+        CHECK(m->available(0) == (d1 <= 2e6 && d2 <= 2e6));
+    }
+}
+
 TEST_CASE("astro: azimuth error coefficients equal finite differences of the exact spherical formulas") {
     const double gmst = astro::gmst_rad(1782900000.0);
     for (const auto& star : astro::bright_stars()) {
