@@ -1,0 +1,261 @@
+// No heap allocation on the steady-state frame path: global operator new/delete are replaced by counting
+// versions (in this binary only; they count nothing unless the calling thread is marked), an Engine runs on
+// its own marked thread over two ptys, and after a warm-up every ARINC-429 word in -> republished word out,
+// with the model ticks in between, must leave the count unchanged. On failure the first call stacks are
+// printed (resolve them with `addr2line -f -C -i -e test_bridge OFFSET`).
+#include <doctest/doctest.h>
+#include <execinfo.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <pthread.h>
+#include <pty.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <csignal>
+#include <cstdlib>
+#include <new>
+#include <string>
+#include <thread>
+
+#include "bridge/config/bridge_config.hpp"
+#include "bridge/engine/engine.hpp"
+#include "drivers/arinc429/codec.hpp"
+#include "drivers/arinc429/framer_cobs.hpp"
+#include "drivers/arinc429/label_db.hpp"
+
+namespace {
+
+thread_local bool t_counted = false;  // this thread's allocations are counted
+thread_local bool t_in_hook = false;
+std::atomic<std::uint64_t> g_allocations{0}, g_frees{0};
+std::atomic<bool> g_tracing{false};
+constexpr int kTraces = 6, kDepth = 24;
+void* g_trace[kTraces][kDepth];
+int g_trace_depth[kTraces];
+std::atomic<int> g_traced{0};
+
+void on_allocation() {
+    if (!t_counted || t_in_hook) return;
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
+    if (!g_tracing.load(std::memory_order_relaxed)) return;
+    const int i = g_traced.fetch_add(1);
+    if (i >= kTraces) return;
+    t_in_hook = true;
+    g_trace_depth[i] = backtrace(g_trace[i], kDepth);
+    t_in_hook = false;
+}
+
+void on_free(void* p) {
+    if (p && t_counted && !t_in_hook) g_frees.fetch_add(1, std::memory_order_relaxed);
+}
+
+void* allocate(std::size_t n) {
+    on_allocation();
+    if (void* p = std::malloc(n ? n : 1)) return p;
+    throw std::bad_alloc();
+}
+
+void* allocate_aligned(std::size_t n, std::align_val_t a) {
+    on_allocation();
+    void* p = nullptr;
+    if (posix_memalign(&p, std::max(sizeof(void*), static_cast<std::size_t>(a)), n ? n : 1) == 0) return p;
+    throw std::bad_alloc();
+}
+
+// backtrace() loads libgcc on first use (with malloc): do it before anything is counted.
+[[maybe_unused]] const int g_backtrace_ready = [] {
+    void* frames[2];
+    return backtrace(frames, 2);
+}();
+
+}  // namespace
+
+void* operator new(std::size_t n) {
+    return allocate(n);
+}
+void* operator new[](std::size_t n) {
+    return allocate(n);
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+    try {
+        return allocate(n);
+    } catch (...) {
+        return nullptr;
+    }
+}
+void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept {
+    return operator new(n, t);
+}
+void* operator new(std::size_t n, std::align_val_t a) {
+    return allocate_aligned(n, a);
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+    return allocate_aligned(n, a);
+}
+void operator delete(void* p) noexcept {
+    on_free(p), std::free(p);
+}
+void operator delete[](void* p) noexcept {
+    on_free(p), std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+    on_free(p), std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+    on_free(p), std::free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+    on_free(p), std::free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+    on_free(p), std::free(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+    on_free(p), std::free(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+    on_free(p), std::free(p);
+}
+
+using namespace hilgate;
+
+namespace {
+
+struct Pty {
+    int master = -1, slave = -1;
+    std::string path;
+    Pty() {
+        char name[64];
+        REQUIRE(openpty(&master, &slave, name, nullptr, nullptr) == 0);
+        termios t{};
+        tcgetattr(slave, &t);
+        cfmakeraw(&t);
+        tcsetattr(slave, TCSANOW, &t);
+        path = name;
+    }
+    ~Pty() { close(master), close(slave); }
+};
+
+// A man-in-the-middle bench: two air-data words read on `in`, validated against their models (a gate so wide
+// they stay OK: the healthy steady state), republished on `out`; one fault scheduled for later.
+config::BridgeConfig bench_config(const Pty& in, const Pty& out) {
+    std::string text = "[bench]\nname = \"alloc\"\nspeed = 1\nduration_s = 600\nmodel_rate_hz = 100\n";
+    for (const auto& [name, path] : {std::pair{"in", in.path}, {"out", out.path}})
+        text += "[[bus]]\nname = \"" + std::string(name) + "\"\nkind = \"a429\"\nport = \"" + path +
+                "\"\nframing = \"cobs\"\n";
+    text += R"([[sensor]]
+name = "adc"
+type = "air_data"
+[[sensor]]
+name = "baro"
+type = "baro_altimeter"
+[[fault]]
+target = "baro.altitude_m"
+type = "bias"
+value = 10.0
+start_s = 500
+end_s = 510
+)";
+    for (const auto& [name, model, label] :
+         {std::tuple{"pressure_altitude", "adc.pressure_altitude_m", "203"},
+          {"baro_altitude", "baro.altitude_m", "204"}})
+        text += "[[parameter]]\nname = \"" + std::string(name) + "\"\nmodel = \"" + model +
+                "\"\ngate_sigma = 1e12\nsource = { bus = \"in\", label = \"" + label +
+                "\", equipment = \"adc\" }\npublish = { bus = \"out\", label = \"" + label +
+                "\", equipment = \"adc\" }\n";
+    return config::parse_bridge_config(toml::parse(text, std::string_view("alloc.toml")), "alloc.toml");
+}
+
+struct NullObserver final : engine::RunObserver {
+    std::uint64_t samples = 0;
+    void on_sample(const engine::SampleRecord&) override { ++samples; }
+    void on_health(const engine::HealthEvent&) override {}
+    void on_fault(std::string_view, std::string_view, bool, double) override {}
+};
+
+// One word in (values vary: a frozen word would be a health event), waits for its republished frame.
+bool ping(const Pty& in, const Pty& out, unsigned i) {
+    static const a429::LabelDb& db = a429::LabelDb::builtin();
+    const a429::LabelDef* def = db.find(i % 2 ? 0204 : 0203, "adc");
+    const a429::CobsTimestampFramer framer;
+    std::array<std::byte, 16> frame{};
+    const auto word = a429::encode(*def, 10000.0 + (i % 500), 0);
+    const std::size_t n = framer.encode({*word, 0, std::nullopt}, frame);
+    if (::write(in.master, frame.data(), n) != static_cast<ssize_t>(n)) return false;
+    std::array<std::byte, a429::CobsTimestampFramer::kFrameBytes> got{};
+    std::size_t have = 0;
+    while (have < got.size()) {
+        pollfd p{out.master, POLLIN, 0};
+        if (poll(&p, 1, 5000) != 1) return false;
+        const ssize_t r = ::read(out.master, got.data() + have, got.size() - have);
+        if (r <= 0) return false;
+        have += static_cast<std::size_t>(r);
+    }
+    return got.back() == std::byte{0};
+}
+
+struct Counted {
+    std::uint64_t allocations = 0, frees = 0, frames = 0;
+};
+
+Counted count_steady_state(bool with_observer) {
+    Pty in, out;
+    const auto config = bench_config(in, out);
+    engine::RunOptions options;
+    options.live_status = false;
+    engine::Engine e(config, options);
+    NullObserver observer;
+    if (with_observer) e.add_observer(&observer);
+    std::thread loop([&] {
+        t_counted = true;
+        e.run();
+    });
+    constexpr unsigned kWarmup = 500, kFrames = 4000;
+    Counted c;
+    bool ok = true;
+    for (unsigned i = 0; ok && i < kWarmup; ++i) ok = ping(in, out, i);
+    const std::uint64_t a0 = g_allocations.load(), f0 = g_frees.load();
+    g_traced = 0;
+    g_tracing = true;
+    for (unsigned i = kWarmup; ok && i < kWarmup + kFrames; ++i, ++c.frames) ok = ping(in, out, i);
+    c.allocations = g_allocations.load() - a0;
+    c.frees = g_frees.load() - f0;
+    g_tracing = false;
+    pthread_kill(loop.native_handle(), SIGTERM);  // blocked there, read by the loop's signalfd: a clean stop
+    loop.join();
+    CHECK(ok);
+    if (with_observer) CHECK(observer.samples >= kWarmup + kFrames);
+    return c;
+}
+
+void print_traces() {
+    const int n = std::min(g_traced.load(), kTraces);
+    for (int i = 0; i < n; ++i) {
+        MESSAGE("allocation " << i + 1 << " on the frame path, call stack (innermost first):");
+        backtrace_symbols_fd(g_trace[i], g_trace_depth[i], STDERR_FILENO);
+    }
+}
+
+}  // namespace
+
+TEST_CASE("engine frame path: no heap allocation per word in steady state, no observer") {
+    const Counted c = count_steady_state(false);
+    INFO(c.frames << " words in and out; " << c.allocations << " allocations, " << c.frees << " frees");
+    if (c.allocations) print_traces();
+    CHECK(c.frames == 4000);
+    CHECK(c.allocations == 0);
+    CHECK(c.frees == 0);
+}
+
+TEST_CASE(
+    "engine frame path: no heap allocation per word in steady state, with an observer (as the recorder)") {
+    const Counted c = count_steady_state(true);
+    INFO(c.frames << " words in and out; " << c.allocations << " allocations, " << c.frees << " frees");
+    if (c.allocations) print_traces();
+    CHECK(c.frames == 4000);
+    CHECK(c.allocations == 0);
+    CHECK(c.frees == 0);
+}
