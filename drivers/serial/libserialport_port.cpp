@@ -24,29 +24,14 @@ IoError sp_error(const std::string& what, sp_return code) {
     return e;
 }
 
-class LibSerialPortStream final : public ByteStream {
+// An FdStream whose fd belongs to libserialport: closing goes through sp_close and frees the port.
+class LibSerialPortStream final : public FdStream {
   public:
     LibSerialPortStream(sp_port* port, int fd, std::string path)
-        : port_(port), fd_(fd), path_(std::move(path)) {}
-    ~LibSerialPortStream() override {
-        sp_close(port_);
-        sp_free_port(port_);
-    }
-    LibSerialPortStream(const LibSerialPortStream&) = delete;
-    LibSerialPortStream& operator=(const LibSerialPortStream&) = delete;
-    int fd() const override { return fd_; }
-    tl::expected<std::size_t, IoError> read(std::span<std::byte> out) override {
-        return fd_read(fd_, out, path_);
-    }
-    tl::expected<std::size_t, IoError> write(std::span<const std::byte> in) override {
-        return fd_write(fd_, in, path_);
-    }
-    std::string_view path() const override { return path_; }
-
-  private:
-    sp_port* port_;
-    int fd_;
-    std::string path_;
+        : FdStream(fd, std::move(path), [port](int) {
+              sp_close(port);
+              sp_free_port(port);
+          }) {}
 };
 
 sp_parity to_sp(Parity p) {

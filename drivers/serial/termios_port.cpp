@@ -67,7 +67,10 @@ tl::expected<void, IoError> configure_tty(int fd, const SerialSettings& s, std::
 }
 
 FdStream::~FdStream() {
-    if (fd_ >= 0) ::close(fd_);
+    if (close_)
+        close_(fd_);  // called even for fd -1: the hook may own more than the fd
+    else if (fd_ >= 0)
+        ::close(fd_);
 }
 
 tl::expected<std::unique_ptr<ByteStream>, IoError> open_termios(const std::string& path,

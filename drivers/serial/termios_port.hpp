@@ -1,6 +1,7 @@
 #pragma once
 // The termios backend: any tty the kernel gives us (ptys, ports libserialport refuses). The fd is put in raw
 // mode, non-blocking, with VMIN=1 so that read() returning 0 means hang-up and never "no data".
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -15,9 +16,13 @@ tl::expected<std::size_t, IoError> fd_write(int fd, std::span<const std::byte> i
 // Raw mode plus the settings; a baud rate termios has no B-constant for is `unsupported`.
 tl::expected<void, IoError> configure_tty(int fd, const SerialSettings& settings, std::string_view path);
 
+// A stream on a non-blocking tty fd. How the fd is released is a hook: ::close by default, the backend's own
+// close when a library owns the fd (libserialport's sp_close + sp_free_port).
 class FdStream : public ByteStream {
   public:
-    FdStream(int fd, std::string path) : fd_(fd), path_(std::move(path)) {}
+    using CloseHook = std::function<void(int fd)>;
+    FdStream(int fd, std::string path, CloseHook close = {})
+        : fd_(fd), path_(std::move(path)), close_(std::move(close)) {}
     ~FdStream() override;
     FdStream(const FdStream&) = delete;
     FdStream& operator=(const FdStream&) = delete;
@@ -33,6 +38,7 @@ class FdStream : public ByteStream {
   private:
     int fd_;
     std::string path_;
+    CloseHook close_;
 };
 
 tl::expected<std::unique_ptr<ByteStream>, IoError> open_termios(const std::string& path,

@@ -2,14 +2,15 @@
 #include <doctest/doctest.h>
 #include <fcntl.h>
 #include <pty.h>
-#include <termios.h>
 #include <sys/stat.h>
+#include <termios.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <deque>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "drivers/serial/byte_stream.hpp"
 #include "drivers/serial/open.hpp"
@@ -68,6 +69,28 @@ TEST_CASE("termios backend on a kernel pty: raw bytes both ways, hang-up reporte
     auto gone = (*port)->read(buf);
     REQUIRE_FALSE(gone.has_value());
     CHECK(gone.error().kind == IoErrorKind::disconnected);
+}
+
+TEST_CASE("FdStream releases its fd through the close hook, once, and not through ::close") {
+    int master = -1, slave = -1;
+    REQUIRE(::openpty(&master, &slave, nullptr, nullptr, nullptr) == 0);
+    ::fcntl(slave, F_SETFL, O_NONBLOCK);
+    REQUIRE(configure_tty(slave, {}, "/dev/pts/test"));
+    std::vector<int> closed;
+    {
+        FdStream stream(slave, "/dev/pts/test", [&](int fd) { closed.push_back(fd); });
+        REQUIRE(::write(master, "x", 1) == 1);
+        CHECK(read_some(stream, 1) == "x");
+    }
+    REQUIRE(closed.size() == 1);
+    CHECK(closed[0] == slave);
+    CHECK(::fcntl(slave, F_GETFD) != -1);  // the hook did not close it, so the fd is still open
+    ::close(slave);
+    const int copy = ::dup(master);
+    REQUIRE(copy >= 0);
+    { FdStream plain(copy, "/dev/ptmx"); }
+    CHECK(::fcntl(copy, F_GETFD) == -1);  // the default closes with ::close
+    ::close(master);
 }
 
 TEST_CASE("libserialport refuses a pty (why the termios backend exists); a bad baud is unsupported") {
@@ -206,7 +229,8 @@ TEST_CASE("settings parser") {
     CHECK_FALSE(parse_settings(0, "8N1", "none").has_value());
 }
 
-TEST_CASE("libserialport backend on a real UART pair (HILGATE_UART_PAIR=/dev/ttyS1:/dev/ttyS2, set in the VM)") {
+TEST_CASE(
+    "libserialport backend on a real UART pair (HILGATE_UART_PAIR=/dev/ttyS1:/dev/ttyS2, set in the VM)") {
     const char* pair = std::getenv("HILGATE_UART_PAIR");
     if (!pair) {
         MESSAGE("HILGATE_UART_PAIR not set: runs in tests/vm/serial_uart_vmtest.sh");
@@ -214,7 +238,8 @@ TEST_CASE("libserialport backend on a real UART pair (HILGATE_UART_PAIR=/dev/tty
     }
     const std::string both(pair);
     const std::string a = both.substr(0, both.find(':')), b = both.substr(both.find(':') + 1);
-    const std::string link = std::string(std::getenv("HILGATE_VM_RUN") ? std::getenv("HILGATE_VM_RUN") : "/tmp") + "/uart-b";
+    const std::string link =
+        std::string(std::getenv("HILGATE_VM_RUN") ? std::getenv("HILGATE_VM_RUN") : "/tmp") + "/uart-b";
     ::unlink(link.c_str());
     REQUIRE(::symlink(b.c_str(), link.c_str()) == 0);
     SerialSettings s;
@@ -224,8 +249,9 @@ TEST_CASE("libserialport backend on a real UART pair (HILGATE_UART_PAIR=/dev/tty
     s.stop_bits = 2;
     auto tx = open_serial(a, s, Backend::libserialport);
     auto rx = open_serial(link, s, Backend::libserialport);  // through a symlink: realpath makes this work
-    REQUIRE_MESSAGE(tx.has_value(), tx.error().message);
-    REQUIRE_MESSAGE(rx.has_value(), rx.error().message);
+    // doctest evaluates the message of a passing assert too (with -s): error() only when there is one
+    REQUIRE_MESSAGE(tx.has_value(), (tx ? std::string() : tx.error().message));
+    REQUIRE_MESSAGE(rx.has_value(), (rx ? std::string() : rx.error().message));
     CHECK_FALSE(is_pty(a));
     termios t{};
     REQUIRE(::tcgetattr((*rx)->fd(), &t) == 0);

@@ -1,7 +1,4 @@
 #!/bin/bash
-# NOT REGISTERED: hangs inside the VM in the libserialport "real UART pair" driver case (no output within
-# 20 s); renamed from serial_uart_vmtest.sh until that is fixed (see issue 4 notes). Run it by hand with
-# tests/vm/run-in-vm.sh --uart-pair -- bash tests/vm/serial_uart_pending.sh
 # The libserialport backend on real 16550 UARTs: guest ttyS1 <-> ttyS2 joined by one qemu socket chardev.
 # vm-options: --uart-pair
 set -euo pipefail
@@ -17,7 +14,12 @@ for n in ('/dev/ttyS1', '/dev/ttyS2'):
     assert n in ports and ports[n]['transport'] == 'native', ports
 " || fail "ports: $(cat "$w/ports.json")"
 # 2. the driver's own cases: settings readback (57600 7E2) and bytes across the pair, opened through a symlink
-HILGATE_UART_PAIR=/dev/ttyS1:/dev/ttyS2 "${HILGATE_TEST_DRIVERS:?}" -tc='*real UART pair*' -s 2>&1 | tee "$w/drivers.log"
+# (bounded: a crashing test binary can hang in doctest's signal handler instead of exiting)
+rc=0
+HILGATE_UART_PAIR=/dev/ttyS1:/dev/ttyS2 timeout -k 5 60 "${HILGATE_TEST_DRIVERS:?}" -tc='*real UART pair*' -s \
+    > "$w/drivers.log" 2>&1 || rc=$?
+cat "$w/drivers.log"
+[[ "$rc" == 0 ]] || fail "driver case exit $rc (124: timed out)"
 grep -q "HILGATE_UART_PAIR not set" "$w/drivers.log" && fail "UART case skipped"
 # 3. emulator -> ttyS1 ... ttyS2 -> monitor, both on libserialport at 115200 8N1, the monitor via a symlink
 ln -sf /dev/ttyS2 "$w/a429-rx"
