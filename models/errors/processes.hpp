@@ -14,10 +14,10 @@ class RandomConstant {
     RandomConstant(double sigma, double interval_s) : sigma_(sigma), interval_s_(interval_s) {}
     double sigma() const { return sigma_; }
     double value() const { return value_; }
+    // One rarely taken branch: whether a sigma is zero differs from channel to channel and mispredicts.
     double step(double dt_s, Rng& rng) {
-        if (sigma_ <= 0.0) return 0.0;
         age_s_ += dt_s;
-        if (!drawn_ || (interval_s_ > 0.0 && age_s_ >= interval_s_)) redraw(rng);
+        if ((sigma_ > 0.0) & ((!drawn_) | ((interval_s_ > 0.0) & (age_s_ >= interval_s_)))) redraw(rng);
         return value_;
     }
 

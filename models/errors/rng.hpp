@@ -3,6 +3,7 @@
 // seed gives bit-identical streams on every standard library (std::normal_distribution is
 // implementation-defined).
 #include <array>
+#include <bit>
 #include <cstdint>
 
 namespace hilgate::models {
@@ -70,8 +71,9 @@ class Rng {
         const unsigned layer = static_cast<unsigned>(bits & 0x7F);
         const std::uint64_t magnitude = bits >> 11;  // 53 bits
         if (magnitude < t.k[layer]) {
+            // The sign is a coin flip: set it without a branch (half of all branches on it mispredict).
             const double x = static_cast<double>(magnitude) * t.w[layer];
-            return (bits & 0x80) != 0 ? -x : x;
+            return std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) ^ ((bits & 0x80) << 56));
         }
         return normal_outside(bits);
     }

@@ -20,7 +20,8 @@ Channel::Channel(ChannelErrors errors, ChannelDynamics dynamics, Wrap wrap, std:
       lag_real_(dynamics.time_constant_s),
       link_ref_(dynamics.omega_radps, dynamics.zeta),
       link_real_(dynamics.omega_radps, dynamics.zeta),
-      noise_fraction_(errors.noise_percent / 100.0) {}
+      noise_fraction_(errors.noise_percent / 100.0),
+      step_(step_for(dynamics.kind, wrap)) {}
 
 Reference Channel::reference() const {
     const double noise = errors_.noise_sigma + errors_.noise_percent / 100.0 * magnitude_;
@@ -57,63 +58,68 @@ double Channel::new_noise_scale(double dt_s) {
     return noise_scale_;
 }
 
-double Channel::wrap(double deg) const {
-    switch (wrap_) {
-        case Wrap::deg360:
-            return wgs84::wrap_360(deg);
-        case Wrap::deg180:
-            return wgs84::wrap_180(deg);
-        case Wrap::none:
-            break;
-    }
+namespace {
+template <Wrap W>
+double wrapped(double deg) {
+    if constexpr (W == Wrap::deg360) return wgs84::wrap_360(deg);
+    if constexpr (W == Wrap::deg180) return wgs84::wrap_180(deg);
     return deg;
 }
+}  // namespace
 
 // Output of the pass-through and pulse forms: truth plus every error term.
 inline double Channel::emit(double truth, double constant, double slow, double noise_sigma) {
     return truth + constant + slow + (noise_sigma > 0.0 ? rng_.normal(noise_sigma) : 0.0);
 }
 
-void Channel::step(double truth, double dt_s) {
+template <LinkKind K, Wrap W>
+void Channel::step_as(Channel& c, double truth, double dt_s) {
     // Angles are followed unwrapped so a lag does not sweep through 0/360.
-    if (wrap_ != Wrap::none && started_) truth = last_truth_ + wgs84::wrap_180(truth - last_truth_);
-    last_truth_ = truth;
+    if constexpr (W != Wrap::none)
+        if (c.started_) truth = c.last_truth_ + wgs84::wrap_180(truth - c.last_truth_);
+    c.last_truth_ = truth;
     const double magnitude = std::abs(truth);
-    const double constant = bias_.step(dt_s, rng_) + bias_rel_.step(dt_s, rng_) * magnitude;
-    const double slow = markov_.step(dt_s, rng_);
-    const double noise_sigma = errors_.noise_sigma + noise_fraction_ * magnitude;
-    magnitude_ = magnitude;
+    const double constant = c.bias_.step(dt_s, c.rng_) + c.bias_rel_.step(dt_s, c.rng_) * magnitude;
+    const double slow = c.markov_.step(dt_s, c.rng_);
+    const double noise_sigma = c.errors_.noise_sigma + c.noise_fraction_ * magnitude;
+    c.magnitude_ = magnitude;
     double ref = truth;
     double real = truth;
-    switch (dynamics_.kind) {
-        case LinkKind::none:
-            real = emit(truth, constant, slow, noise_sigma);
-            break;
-        case LinkKind::pulse:
-            since_pulse_s_ += dt_s;
-            // Between reply pulses the output (and its reference) holds the last pulse's value.
-            if (started_ && since_pulse_s_ < dynamics_.pulse_period_s) return;
-            since_pulse_s_ = started_ ? std::fmod(since_pulse_s_, dynamics_.pulse_period_s) : 0.0;
-            real = emit(truth, constant, slow, noise_sigma);
-            break;
-        case LinkKind::first_order: {
-            const double w = noise_sigma > 0.0 ? rng_.normal(noise_sigma * noise_input_scale(dt_s)) : 0.0;
-            ref = lag_ref_.step(truth, dt_s);
-            if (!lag_real_.primed()) lag_real_.reset(truth + constant + slow);
-            real = lag_real_.step(truth + constant + slow + w, dt_s);
-            break;
-        }
-        case LinkKind::second_order: {
-            const double w = noise_sigma > 0.0 ? rng_.normal(noise_sigma * noise_input_scale(dt_s)) : 0.0;
-            ref = link_ref_.step(truth, dt_s);
-            if (!link_real_.primed()) link_real_.reset(truth + constant + slow);
-            real = link_real_.step(truth + constant + slow + w, dt_s);
-            break;
-        }
+    if constexpr (K == LinkKind::none) {
+        real = c.emit(truth, constant, slow, noise_sigma);
+    } else if constexpr (K == LinkKind::pulse) {
+        c.since_pulse_s_ += dt_s;
+        // Between reply pulses the output (and its reference) holds the last pulse's value.
+        if (c.started_ && c.since_pulse_s_ < c.dynamics_.pulse_period_s) return;
+        c.since_pulse_s_ = c.started_ ? std::fmod(c.since_pulse_s_, c.dynamics_.pulse_period_s) : 0.0;
+        real = c.emit(truth, constant, slow, noise_sigma);
+    } else if constexpr (K == LinkKind::first_order) {
+        const double w = noise_sigma > 0.0 ? c.rng_.normal(noise_sigma * c.noise_input_scale(dt_s)) : 0.0;
+        ref = c.lag_ref_.step(truth, dt_s);
+        if (!c.lag_real_.primed()) c.lag_real_.reset(truth + constant + slow);
+        real = c.lag_real_.step(truth + constant + slow + w, dt_s);
+    } else {
+        const double w = noise_sigma > 0.0 ? c.rng_.normal(noise_sigma * c.noise_input_scale(dt_s)) : 0.0;
+        ref = c.link_ref_.step(truth, dt_s);
+        if (!c.link_real_.primed()) c.link_real_.reset(truth + constant + slow);
+        real = c.link_real_.step(truth + constant + slow + w, dt_s);
     }
-    started_ = true;
-    reference_ = wrap(ref);
-    realisation_ = wrap(real);
+    c.started_ = true;
+    c.reference_ = wrapped<W>(ref);
+    c.realisation_ = wrapped<W>(real);
+}
+
+Channel::StepFn Channel::step_for(LinkKind kind, Wrap wrap) {
+    static constexpr StepFn table[4][3] = {
+        {step_as<LinkKind::none, Wrap::none>, step_as<LinkKind::none, Wrap::deg360>,
+         step_as<LinkKind::none, Wrap::deg180>},
+        {step_as<LinkKind::first_order, Wrap::none>, step_as<LinkKind::first_order, Wrap::deg360>,
+         step_as<LinkKind::first_order, Wrap::deg180>},
+        {step_as<LinkKind::second_order, Wrap::none>, step_as<LinkKind::second_order, Wrap::deg360>,
+         step_as<LinkKind::second_order, Wrap::deg180>},
+        {step_as<LinkKind::pulse, Wrap::none>, step_as<LinkKind::pulse, Wrap::deg360>,
+         step_as<LinkKind::pulse, Wrap::deg180>}};
+    return table[static_cast<int>(kind)][static_cast<int>(wrap)];
 }
 
 void ChannelSensor::add_output(std::string name, std::string unit, const Channel& channel) {

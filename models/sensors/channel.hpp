@@ -35,7 +35,9 @@ class Channel {
   public:
     Channel() = default;
     Channel(ChannelErrors errors, ChannelDynamics dynamics, Wrap wrap, std::uint64_t seed);
-    void step(double truth, double dt_s);
+    // Dispatches once, to a body compiled for this channel's link and wrap: a call site always meets the same
+    // channel, so the indirect call predicts perfectly where branches on the kind and wrap did not.
+    void step(double truth, double dt_s) { step_(*this, truth, dt_s); }
     // Overrides the output fluctuation sigma (altitude-dependent sigma_H of the barometric altimeter).
     void set_noise_sigma(double sigma) { errors_.noise_sigma = sigma; }
     // Changes the link's dynamics (time constant or omega/zeta) without resetting its state.
@@ -49,7 +51,10 @@ class Channel {
   private:
     double noise_input_scale(double dt_s) { return dt_s == gain_dt_ ? noise_scale_ : new_noise_scale(dt_s); }
     double new_noise_scale(double dt_s);
-    double wrap(double deg) const;
+    using StepFn = void (*)(Channel&, double, double);
+    template <LinkKind K, Wrap W>
+    static void step_as(Channel& c, double truth, double dt_s);
+    static StepFn step_for(LinkKind kind, Wrap wrap);
     double emit(double truth, double constant, double slow, double noise_sigma);
     ChannelErrors errors_;
     ChannelDynamics dynamics_;
@@ -60,6 +65,7 @@ class Channel {
     FirstOrderLag lag_ref_, lag_real_;
     SecondOrderLink link_ref_, link_real_;
     double noise_fraction_ = 0.0;  // noise_percent / 100
+    StepFn step_ = step_for(LinkKind::none, Wrap::none);
     double gain_dt_ = -1.0;
     double noise_scale_ = 1.0;
     double since_pulse_s_ = 0.0;
