@@ -67,6 +67,28 @@ void satellite(const Observation& o, const Eigen::Vector4d& x, const SolveOption
     r = rot * r;
     v = rot * v;
 }
+
+Eigen::Vector4d design_row(const Eigen::Vector3d& los) {
+    return {-los[0], -los[1], -los[2], 1.0};
+}
+
+// The linearisation at the estimate x: line-of-sight unit vectors, the normal matrix H^T H and the
+// pseudorange residuals (measured - computed).
+void linearise(std::span<const Observation> obs, const Eigen::Vector4d& x, const SolveOptions& options,
+               std::array<Eigen::Vector3d, kMaxSatellites>& los, Eigen::Matrix4d& normal,
+               std::array<double, kMaxSatellites>& residual) {
+    normal.setZero();
+    for (std::size_t i = 0; i < obs.size(); ++i) {
+        Eigen::Vector3d rs, vs;
+        satellite(obs[i], x, options, rs, vs);
+        const Eigen::Vector3d d = rs - x.head<3>();
+        const double range = d.norm();
+        los[i] = d / range;
+        const Eigen::Vector4d h = design_row(los[i]);
+        normal.noalias() += h * h.transpose();
+        residual[i] = obs[i].pseudorange_m - range - x[3];
+    }
+}
 }  // namespace
 
 std::optional<Solution> solve(std::span<const Observation> obs, SolveError* error, const Vec3& initial,
@@ -82,22 +104,13 @@ std::optional<Solution> solve(std::span<const Observation> obs, SolveError* erro
     sol.count = m;
     Eigen::Vector4d x(initial[0], initial[1], initial[2], 0.0);
     Eigen::Matrix4d normal;
-    Eigen::Matrix<double, 4, 1> rhs;
     std::array<Eigen::Vector3d, kMaxSatellites> los;
+    std::array<double, kMaxSatellites> residual;
     bool converged = false;
     for (int it = 1; it <= 30 && !converged; ++it) {
-        normal.setZero();
-        rhs.setZero();
-        for (std::size_t i = 0; i < m; ++i) {
-            Eigen::Vector3d rs, vs;
-            satellite(obs[i], x, options, rs, vs);
-            const Eigen::Vector3d d = rs - x.head<3>();
-            const double range = d.norm();
-            los[i] = d / range;
-            const Eigen::Vector4d h(-los[i][0], -los[i][1], -los[i][2], 1.0);
-            normal.noalias() += h * h.transpose();
-            rhs.noalias() += h * (obs[i].pseudorange_m - range - x[3]);
-        }
+        linearise(obs, x, options, los, normal, residual);
+        Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+        for (std::size_t i = 0; i < m; ++i) rhs.noalias() += design_row(los[i]) * residual[i];
         const Eigen::LDLT<Eigen::Matrix4d> ldlt(normal);
         if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-12))
             return fail(SolveError::singular_geometry);
@@ -108,17 +121,7 @@ std::optional<Solution> solve(std::span<const Observation> obs, SolveError* erro
     }
     if (!converged) return fail(SolveError::no_convergence);
     // Geometry and residuals at the solution.
-    normal.setZero();
-    for (std::size_t i = 0; i < m; ++i) {
-        Eigen::Vector3d rs, vs;
-        satellite(obs[i], x, options, rs, vs);
-        const Eigen::Vector3d d = rs - x.head<3>();
-        const double range = d.norm();
-        los[i] = d / range;
-        const Eigen::Vector4d h(-los[i][0], -los[i][1], -los[i][2], 1.0);
-        normal.noalias() += h * h.transpose();
-        sol.residuals_m[i] = obs[i].pseudorange_m - range - x[3];
-    }
+    linearise(obs, x, options, los, normal, sol.residuals_m);
     const Eigen::Matrix4d g = normal.inverse();
     if (!g.allFinite() || g.diagonal().minCoeff() <= 0.0) return fail(SolveError::singular_geometry);
     for (int r = 0; r < 4; ++r)
@@ -145,8 +148,7 @@ std::optional<Solution> solve(std::span<const Observation> obs, SolveError* erro
         for (std::size_t i = 0; i < m; ++i) {
             Eigen::Vector3d rs, vs;
             satellite(obs[i], x, options, rs, vs);
-            const Eigen::Vector4d h(-los[i][0], -los[i][1], -los[i][2], 1.0);
-            b += h * (obs[i].pseudorange_rate_mps - los[i].dot(vs));
+            b += design_row(los[i]) * (obs[i].pseudorange_rate_mps - los[i].dot(vs));
         }
         const Eigen::Vector4d v = g * b;
         sol.has_velocity = true;
