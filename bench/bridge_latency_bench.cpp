@@ -86,10 +86,11 @@ struct Options {
     double warmup_s = 2;
     double measure_s = 20;
     int runs = 3;
-    int tick_us = 1000;    // the converter hands words over in batches this often (an FTDI latency timer)
-    bool record = true;    // hilgate records every run by default
-    std::string keep_dir;  // keep the generated configuration and logs here
-    int fifo = 0;          // > 0: SCHED_FIFO at this priority for the harness and hilgate (as chrt -f)
+    int tick_us = 1000;     // the converter hands words over in batches this often (an FTDI latency timer)
+    bool record = true;     // hilgate records every run by default
+    std::string keep_dir;   // keep the generated configuration and logs here
+    int fifo = 0;           // > 0: SCHED_FIFO at this priority for the harness and hilgate (as chrt -f)
+    bool baseline = false;  // a bare byte forwarder instead of hilgate: what the ptys and the machine cost
 };
 
 struct Stream {
@@ -213,9 +214,10 @@ void schedule_words(Channel& ch, double t_s) {
 
 void flush(Channel& ch) {
     if (ch.pending_off == ch.pending.size()) return;
+    // Stamped before the write: the reader may see the bytes before write() returns to us (a preemption).
+    const std::int64_t t = now_ns();
     const ssize_t n =
         ::write(ch.in_master, ch.pending.data() + ch.pending_off, ch.pending.size() - ch.pending_off);
-    const std::int64_t t = now_ns();
     if (n <= 0) {
         ++ch.stalls;
         return;
@@ -289,7 +291,10 @@ pid_t start_hilgate(const Options& o, const std::string& dir) {
         const int err = ::open((dir + "/hilgate.err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
         dup2(out, 1);
         dup2(err, 2);
-        std::vector<std::string> args{o.hilgate, "run", dir + "/latency.toml", "--no-status"};
+        // It ends by itself after the run (SIGINT would kill it: see the report), so its summary is kept.
+        const double duration_s = o.warmup_s + o.measure_s + 3;
+        std::vector<std::string> args{o.hilgate,     "run",        dir + "/latency.toml",
+                                      "--no-status", "--duration", std::to_string(duration_s)};
         if (o.record)
             args.insert(args.end(), {"--record", dir + "/runs/latency.db"});
         else
@@ -315,11 +320,33 @@ bool wait_running(pid_t pid, const std::string& dir) {
     return false;
 }
 
-// Returns hilgate's exit code (128 + N when a signal N ended it).
-int stop_hilgate(pid_t pid) {
-    kill(pid, SIGINT);
+// The control experiment: in-slave -> out-slave byte copy, one epoll loop, for as long as hilgate would run.
+pid_t start_forwarder(const std::vector<Channel>& channels, const Options& o) {
+    const pid_t pid = fork();
+    if (pid != 0) return pid;
+    const int ep = epoll_create1(0);
+    for (std::size_t k = 0; k < channels.size(); ++k) {
+        epoll_event ev{EPOLLIN, {.u64 = k}};
+        epoll_ctl(ep, EPOLL_CTL_ADD, channels[k].in_slave, &ev);
+    }
+    std::array<char, 4096> buf;
+    std::array<epoll_event, 16> events;
+    const std::int64_t end = now_ns() + static_cast<std::int64_t>((o.warmup_s + o.measure_s + 3) * 1e9);
+    while (now_ns() < end) {
+        const int n = epoll_wait(ep, events.data(), static_cast<int>(events.size()), 100);
+        for (int i = 0; i < n; ++i) {
+            const Channel& ch = channels[events[i].data.u64];
+            const ssize_t got = ::read(ch.in_slave, buf.data(), buf.size());
+            if (got > 0 && ::write(ch.out_slave, buf.data(), static_cast<std::size_t>(got)) != got) _exit(3);
+        }
+    }
+    _exit(0);
+}
+
+// Waits for hilgate to end its run; returns its exit code (128 + N when signal N ended it).
+int wait_hilgate(pid_t pid) {
     int status = 0;
-    for (int i = 0; i < 1200; ++i) {  // it writes the record and the report on the way out
+    for (int i = 0; i < 2400; ++i) {  // it writes the record and the report on the way out
         if (waitpid(pid, &status, WNOHANG) == pid)
             return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
         usleep(50'000);
@@ -334,6 +361,11 @@ struct RunResult {
     std::uint64_t sent = 0, matched = 0, lost = 0, unexpected = 0, stalls = 0;
     std::string load_before, load_after;
     int exit_code = 0;
+    std::int64_t first_lost_ns = 0, last_lost_ns = 0;
+    std::uint64_t bad_frames = 0;   // cut frames seen on the output (a short write by hilgate)
+    std::vector<Stamp> lost_words;  // the first ones, for --keep
+    std::vector<std::int64_t>
+        lost_twins;  // when a word equal to it came out, relative to its sending (-1: never)
 };
 
 // Received words matched to sent ones per (label, SDI bits) stream, in order; latencies of the measured
@@ -365,13 +397,21 @@ void match(const Channel& ch, std::vector<std::int64_t>& latencies, RunResult& r
     for (std::size_t i = ch.measure_first; i < ch.measure_end; ++i) {
         ++r.sent;
         if (!seen[i]) {
-            ++r.lost;
+            if (r.lost++ == 0 || ch.sent[i].t_ns < r.first_lost_ns) r.first_lost_ns = ch.sent[i].t_ns;
+            r.last_lost_ns = std::max(r.last_lost_ns, ch.sent[i].t_ns);
+            if (r.lost_words.size() < 100) {
+                r.lost_words.push_back({ch.sent[i].word, ch.sent[i].t_ns});
+                const auto same = std::find_if(ch.received.begin(), ch.received.end(),
+                                               [&](const Stamp& x) { return x.word == ch.sent[i].word; });
+                r.lost_twins.push_back(same == ch.received.end() ? -1 : same->t_ns - ch.sent[i].t_ns);
+            }
             continue;
         }
         ++r.matched;
         latencies.push_back(latency_of[i]);
     }
     r.stalls += ch.stalls;
+    r.bad_frames += ch.reader.counters().framing_errors + ch.reader.counters().overruns;
 }
 
 double percentile(std::vector<std::int64_t>& v, double q) {
@@ -456,18 +496,31 @@ RunResult run_once(const Options& o, const std::vector<Stream>& schedule, int in
     auto channels = make_channels(o, schedule, 7u + static_cast<std::uint32_t>(index));
     std::ofstream(dir + "/latency.toml") << make_config(channels, dir);
     const std::string load_before = loadavg();
-    const pid_t pid = start_hilgate(o, dir);
-    if (!wait_running(pid, dir))
-        throw std::runtime_error("hilgate did not start: see " + dir + "/hilgate.err");
-    usleep(300'000);
     std::atomic<bool> stop{false};
-    std::thread receiver([&] { receive_loop(channels, stop); });
+    std::thread receiver([&] { receive_loop(channels, stop); });  // from the start: nothing backs up
+    const pid_t pid = o.baseline ? start_forwarder(channels, o) : start_hilgate(o, dir);
+    if (!o.baseline && !wait_running(pid, dir)) {
+        stop = true;
+        receiver.join();
+        throw std::runtime_error("hilgate did not start: see " + dir + "/hilgate.err");
+    }
+    usleep(300'000);
     const auto [c0, c1] = play(channels, o, pid);
-    usleep(1'000'000);  // the last words come out
+    const int exit_code = wait_hilgate(pid);  // read until it ends: its write-drop counter stays meaningful
     stop = true;
     receiver.join();
-    const int exit_code = stop_hilgate(pid);
     RunResult r = summarise(channels, c0, c1);
+    if (!o.keep_dir.empty() && r.lost) {
+        std::ofstream lost(dir + "/lost.txt");
+        for (const auto& w : r.lost_words)
+            lost << std::hex << w.word << std::dec << " label " << octal(a429::label_of(w.word)) << " sdi "
+                 << a429::sdi_of(w.word) << " at " << static_cast<double>(w.t_ns - c0.t_ns) * 1e-9 << " s\n";
+        for (const auto t : r.lost_twins) lost << "twin " << t << "\n";
+    }
+    if (r.lost)
+        std::printf("lost words were sent between %+.3f s and %+.3f s of the measured window\n",
+                    static_cast<double>(r.first_lost_ns - c0.t_ns) * 1e-9,
+                    static_cast<double>(r.last_lost_ns - c0.t_ns) * 1e-9);
     r.exit_code = exit_code;
     if (exit_code != 0)
         std::fprintf(stderr, "hilgate exited %d: see %s/hilgate.err\n", exit_code, dir.c_str());
@@ -482,11 +535,11 @@ RunResult run_once(const Options& o, const std::vector<Stream>& schedule, int in
 void print(const char* what, const RunResult& r) {
     std::printf(
         "%-7s p50 %7.1f us  p99 %7.1f us  p99.9 %7.1f us  max %8.1f us  cpu %5.1f %%  in %.0f words/s  "
-        "lost %llu of %llu  unexpected %llu  stalls %llu  load %s -> %s\n",
+        "lost %llu of %llu  unexpected %llu  bad frames %llu  stalls %llu  load %s -> %s\n",
         what, r.p50_us, r.p99_us, r.p999_us, r.max_us, r.cpu_pct, r.words_per_s,
         static_cast<unsigned long long>(r.lost), static_cast<unsigned long long>(r.sent),
-        static_cast<unsigned long long>(r.unexpected), static_cast<unsigned long long>(r.stalls),
-        r.load_before.c_str(), r.load_after.c_str());
+        static_cast<unsigned long long>(r.unexpected), static_cast<unsigned long long>(r.bad_frames),
+        static_cast<unsigned long long>(r.stalls), r.load_before.c_str(), r.load_after.c_str());
     std::fflush(stdout);
 }
 
@@ -527,10 +580,12 @@ Options parse_options(int argc, char** argv) {
             o.keep_dir = value();
         else if (a == "--fifo")
             o.fifo = std::stoi(value());
+        else if (a == "--baseline")
+            o.baseline = true;
         else
             throw std::runtime_error("unknown option " + a);
     }
-    if (o.hilgate.empty()) throw std::runtime_error("--hilgate PATH is required");
+    if (o.hilgate.empty() && !o.baseline) throw std::runtime_error("--hilgate PATH is required");
     return o;
 }
 
@@ -546,8 +601,9 @@ int harness(int argc, char** argv) {
     for (const auto& s : schedule) rate += 1.0 / s.period_s;
     std::printf(
         "%d channels x %zu label streams, %.1f words/s each (%.1f %% of 100 kbit/s), %d us ticks, "
-        "record %s, %s, %d runs of %.0f s\n",
-        o.channels, schedule.size(), rate, 100.0 * rate / (100e3 / 36.0), o.tick_us, o.record ? "on" : "off",
+        "%s, record %s, %s, %d runs of %.0f s\n",
+        o.channels, schedule.size(), rate, 100.0 * rate / (100e3 / 36.0), o.tick_us,
+        o.baseline ? "BASELINE (byte forwarder, no hilgate)" : "hilgate", o.record ? "on" : "off",
         o.fifo > 0 ? "SCHED_FIFO" : "SCHED_OTHER", o.runs, o.measure_s);
     std::vector<RunResult> runs;
     for (int i = 0; i < o.runs; ++i) {
