@@ -72,12 +72,13 @@ Eigen::Vector4d design_row(const Eigen::Vector3d& los) {
     return {-los[0], -los[1], -los[2], 1.0};
 }
 
-// The linearisation at the estimate x: line-of-sight unit vectors, the normal matrix H^T H and the
-// pseudorange residuals (measured - computed).
+// The linearisation at the estimate x: line-of-sight unit vectors, the normal matrix H^T H, the pseudorange
+// residuals r (measured - computed) and H^T r.
 void linearise(std::span<const Observation> obs, const Eigen::Vector4d& x, const SolveOptions& options,
                std::array<Eigen::Vector3d, kMaxSatellites>& los, Eigen::Matrix4d& normal,
-               std::array<double, kMaxSatellites>& residual) {
+               std::array<double, kMaxSatellites>& residual, Eigen::Vector4d& rhs) {
     normal.setZero();
+    rhs.setZero();
     for (std::size_t i = 0; i < obs.size(); ++i) {
         Eigen::Vector3d rs, vs;
         satellite(obs[i], x, options, rs, vs);
@@ -87,6 +88,7 @@ void linearise(std::span<const Observation> obs, const Eigen::Vector4d& x, const
         const Eigen::Vector4d h = design_row(los[i]);
         normal.noalias() += h * h.transpose();
         residual[i] = obs[i].pseudorange_m - range - x[3];
+        rhs.noalias() += h * residual[i];
     }
 }
 }  // namespace
@@ -106,11 +108,10 @@ std::optional<Solution> solve(std::span<const Observation> obs, SolveError* erro
     Eigen::Matrix4d normal;
     std::array<Eigen::Vector3d, kMaxSatellites> los;
     std::array<double, kMaxSatellites> residual;
+    Eigen::Vector4d rhs;
     bool converged = false;
     for (int it = 1; it <= 30 && !converged; ++it) {
-        linearise(obs, x, options, los, normal, residual);
-        Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
-        for (std::size_t i = 0; i < m; ++i) rhs.noalias() += design_row(los[i]) * residual[i];
+        linearise(obs, x, options, los, normal, residual, rhs);
         const Eigen::LDLT<Eigen::Matrix4d> ldlt(normal);
         if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-12))
             return fail(SolveError::singular_geometry);
@@ -121,7 +122,7 @@ std::optional<Solution> solve(std::span<const Observation> obs, SolveError* erro
     }
     if (!converged) return fail(SolveError::no_convergence);
     // Geometry and residuals at the solution.
-    linearise(obs, x, options, los, normal, sol.residuals_m);
+    linearise(obs, x, options, los, normal, sol.residuals_m, rhs);
     const Eigen::Matrix4d g = normal.inverse();
     if (!g.allFinite() || g.diagonal().minCoeff() <= 0.0) return fail(SolveError::singular_geometry);
     for (int r = 0; r < 4; ++r)
