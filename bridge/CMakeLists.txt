@@ -3,6 +3,7 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 file(GLOB_RECURSE HILGATE_BRIDGE_SOURCES CONFIGURE_DEPENDS *.cpp)
 list(REMOVE_ITEM HILGATE_BRIDGE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 # The demo bench is a data file (examples/demo.toml) compiled in, so `hilgate demo` needs no files.
@@ -12,7 +13,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 add_library(hilgate_bridge STATIC ${HILGATE_BRIDGE_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/demo_config.cpp)
 target_link_libraries(hilgate_bridge
   PUBLIC hilgate_drivers hilgate_models hilgate_protocol fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
-         PkgConfig::TOMLPP PkgConfig::SQLITE3
+         PkgConfig::TOMLPP PkgConfig::SQLITE3 PkgConfig::MOSQUITTO
   PRIVATE hilgate_warnings)
 target_compile_definitions(hilgate_bridge PUBLIC HILGATE_VERSION_STRING="${PROJECT_VERSION}")
 

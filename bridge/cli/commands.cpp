@@ -35,6 +35,8 @@ int run_report(int argc, char** argv);
 std::string report_manual();
 int run_export(int argc, char** argv);
 std::string export_manual();
+int run_replay(int argc, char** argv);
+std::string replay_manual();
 
 namespace {
 const std::array kCommands{
@@ -54,7 +56,10 @@ const std::array kCommands{
     Command{"gnss", "solve a GNSS epoch: pseudoranges -> position, clock, velocity, DOPs", gnss_manual,
             run_gnss},
     Command{"report", "HTML report and JSON summary of a recorded run (RUN.db)", report_manual, run_report},
-    Command{"export", "a recorded run (RUN.db) as CSV tables or ARINC-429 word text", export_manual, run_export},
+    Command{"export", "a recorded run (RUN.db) as CSV tables, ARINC-429 word text or a candump log", export_manual,
+            run_export},
+    Command{"replay", "re-validate a recorded run against the models, or play a candump log onto CAN buses",
+            replay_manual, run_replay},
 };
 }  // namespace
 

@@ -6,11 +6,13 @@
 
 #include "bridge/cli/command.hpp"
 #include "bridge/config/toml_reader.hpp"
+#include "bridge/engine/control.hpp"
 #include "bridge/engine/engine.hpp"
 #include "bridge/engine/status_view.hpp"
 #include "bridge/engine/summary.hpp"
 #include "bridge/record/sqlite_db.hpp"
 #include "bridge/record/sqlite_recorder.hpp"
+#include "bridge/mqtt/mqtt_publisher.hpp"
 #include "bridge/report/html_report.hpp"
 #include <chrono>
 #include <ctime>
@@ -82,6 +84,11 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
         recorder = record::SqliteRecorder::open(db_path, config);
         e.add_observer(recorder.get());
     }
+    std::unique_ptr<mqtt::MqttPublisher> mqtt;
+    if (config.mqtt) {
+        mqtt = std::make_unique<mqtt::MqttPublisher>(config, [&e](std::string_view r) { return engine::handle_control(e, r); });
+        e.add_observer(mqtt.get());
+    }
     const bool tty = isatty(STDOUT_FILENO) && !options.no_status;
     int beat = 0;
     const int beat_every = std::max(1, static_cast<int>(config.bench.status_rate_hz * 5));
@@ -94,6 +101,7 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
     std::cerr << '\n';
     for (const auto& p : e.a429_ports()) std::cerr << "  bus " << p->config().name << ": " << p->describe() << '\n';
     for (const auto& m : e.modbus_servers()) std::cerr << "  bus " << m->config().name << ": " << m->describe() << '\n';
+    if (mqtt) std::cerr << "  mqtt: " << mqtt->describe() << '\n';
     e.run();
     std::cout << (tty ? "\x1b[H\x1b[2J" : "") << engine::status_table(e) << '\n';
     const auto summary = summarise(e);

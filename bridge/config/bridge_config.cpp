@@ -1,5 +1,7 @@
 #include "bridge/config/bridge_config.hpp"
 
+#include <cstdlib>
+
 #include "bridge/config/toml_reader.hpp"
 
 namespace hilgate::config {
@@ -159,6 +161,49 @@ ParameterConfig parse_parameter(const toml::table& t) {
     return p;
 }
 
+std::optional<MqttConfig> parse_mqtt(const toml::table& doc, const BenchConfig& bench) {
+    const toml::table* t = doc.get_as<toml::table>("mqtt");
+    if (!t) return std::nullopt;
+    check_keys(*t, {"host", "port", "username", "password", "password_env", "client_id", "tls_ca_file", "tls_ca_dir",
+                    "tls_cert_file", "tls_key_file", "tls_insecure", "topic_prefix", "rate_hz", "heartbeat_s",
+                    "keepalive_s", "commands"},
+               "[mqtt]");
+    MqttConfig m;
+    m.file = source_file(*t);
+    m.line = source_line(*t);
+    m.bench = bench.name;
+    m.host = get<std::string>(*t, "host").value_or(m.host);
+    m.port = static_cast<int>(get<std::int64_t>(*t, "port").value_or(m.port));
+    m.username = get<std::string>(*t, "username").value_or("");
+    m.password = get<std::string>(*t, "password").value_or("");
+    if (auto env = get<std::string>(*t, "password_env")) {
+        const char* v = std::getenv(env->c_str());
+        if (!v) fail_at(*t->get("password_env"), "environment variable " + *env + " is not set");
+        m.password = v;
+    }
+    m.client_id = get<std::string>(*t, "client_id").value_or("hilgate-" + bench.name);
+    m.tls_ca_file = get<std::string>(*t, "tls_ca_file").value_or("");
+    m.tls_ca_dir = get<std::string>(*t, "tls_ca_dir").value_or("");
+    m.tls_cert_file = get<std::string>(*t, "tls_cert_file").value_or("");
+    m.tls_key_file = get<std::string>(*t, "tls_key_file").value_or("");
+    m.tls_insecure = get<bool>(*t, "tls_insecure").value_or(false);
+    m.topic_prefix = get<std::string>(*t, "topic_prefix").value_or(m.topic_prefix);
+    m.rate_hz = get<double>(*t, "rate_hz").value_or(m.rate_hz);
+    m.heartbeat_s = get<double>(*t, "heartbeat_s").value_or(m.heartbeat_s);
+    m.keepalive_s = static_cast<int>(get<std::int64_t>(*t, "keepalive_s").value_or(m.keepalive_s));
+    m.commands = get<bool>(*t, "commands").value_or(true);
+    if (m.port < 1 || m.port > 65535) fail_at(*t->get("port"), "port is 1..65535");
+    if (!(m.rate_hz > 0)) fail_at(*t->get("rate_hz"), "rate_hz must be positive");
+    if (!(m.heartbeat_s > 0)) fail_at(*t->get("heartbeat_s"), "heartbeat_s must be positive");
+    if (m.keepalive_s < 5) fail_at(*t->get("keepalive_s"), "keepalive_s must be >= 5");
+    if (m.password.size() && m.username.empty()) fail_at(*t, "a password needs a username");
+    if (m.tls_cert_file.empty() != m.tls_key_file.empty())
+        fail_at(*t, "tls_cert_file and tls_key_file go together (the client certificate and its key)");
+    if (m.topic_prefix.empty() || m.topic_prefix.find_first_of("#+") != std::string::npos)
+        fail_at(*t->get("topic_prefix"), "topic_prefix is a topic without wildcards");
+    return m;
+}
+
 }  // namespace
 
 BridgeConfig parse_bridge_config(toml::table document, std::string path) {
@@ -167,6 +212,7 @@ BridgeConfig parse_bridge_config(toml::table document, std::string path) {
     check_keys(document, {"bench", "truth", "sensor", "fault", "bus", "parameter", "record", "mqtt", "gpio"},
                "the configuration");
     c.bench = parse_bench(document);
+    c.mqtt = parse_mqtt(document, c.bench);
     if (const toml::array* buses = array_of_tables(document, "bus")) {
         for (const auto& node : *buses) {
             BusConfig bus = parse_bus(*node.as_table());

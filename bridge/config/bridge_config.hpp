@@ -78,9 +78,33 @@ struct BenchConfig {
     std::string control_socket;    // empty: none
 };
 
+// [mqtt]: publish corrected values and health to a broker, take commands from it. Topics are
+// <topic_prefix>/<bench name>/...; many benches share one broker by their bench names.
+struct MqttConfig {
+    std::string host = "localhost";
+    int port = 1883;  // 8883 is the usual TLS port
+    std::string username;
+    std::string password;  // or password_env = "VARIABLE": read from the environment at start-up
+    std::string client_id;  // empty: hilgate-<bench>
+    std::string tls_ca_file;  // any tls_* key turns TLS on; ca file or dir verifies the broker
+    std::string tls_ca_dir;
+    std::string tls_cert_file, tls_key_file;  // client certificate
+    bool tls_insecure = false;                // skip the broker host name check (test brokers only)
+    std::string topic_prefix = "hilgate";
+    std::string bench;         // [bench] name
+    double rate_hz = 10;       // per parameter at most; a health change is always sent
+    double heartbeat_s = 1;    // <prefix>/<bench>/status
+    int keepalive_s = 10;      // the broker declares us offline (last will) after 1.5 x this without traffic
+    bool commands = true;      // subscribe <prefix>/<bench>/cmd/#
+    bool tls() const { return !tls_ca_file.empty() || !tls_ca_dir.empty() || !tls_cert_file.empty(); }
+    std::string file;
+    int line = 0;
+};
+
 struct BridgeConfig {
     std::string path;  // the main file
     BenchConfig bench;
+    std::optional<MqttConfig> mqtt;  // present when the configuration has an [mqtt] section
     std::vector<BusConfig> buses;
     std::vector<ParameterConfig> parameters;
     toml::table document;  // the whole merged document, for the model sections and the record

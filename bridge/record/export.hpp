@@ -12,9 +12,15 @@ class Database;
 // `per_parameter`). Returns the number of files written.
 std::size_t export_csv(Database& db, const std::string& dir, bool per_parameter);
 
-// One line per received ARINC-429 word of every parameter read from an a429 bus, in arrival order:
-// `t_capture_s bus label sdi ssm word parameter`. Returns the number of words.
+// The ARINC-429 words as text, in arrival order. From the raw frames when the record has them (every word in
+// and out): `t_capture_s bus dir label sdi ssm word`; from the samples otherwise (older records, and runs
+// whose ports do not report frames): `t_capture_s bus label sdi ssm word parameter`. Returns the word count.
 std::size_t export_a429(Database& db, const std::string& path);
+
+// The recorded CAN frames in the can-utils log format (`candump -l`, `canplayer -I`): `(sec.usec) IFACE
+// ID#DATA`, `##<flags>` for CAN FD; IFACE is the bus's kernel interface name when it has one, else the bus
+// name. `direction` is "in", "out" or "both". Returns the number of frames.
+std::size_t export_candump(Database& db, const std::string& path, const std::string& direction = "both");
 
 std::string csv_field(const std::string& text);  // quoted when it holds a comma, quote or line break
 

@@ -18,9 +18,10 @@ std::int64_t utc_ns() {
 }
 
 struct Inserts {
-    Statement sample, health, fault;
+    Statement sample, frame, health, fault;
     explicit Inserts(Database& db)
         : sample(db.prepare("INSERT INTO samples VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")),
+          frame(db.prepare("INSERT INTO frames VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?)")),
           health(db.prepare("INSERT INTO health VALUES(?, ?, ?, ?, ?)")),
           fault(db.prepare("INSERT INTO faults VALUES(?, ?, ?, ?)")) {}
 };
@@ -36,6 +37,15 @@ void insert(Statement& q, const engine::SampleRecord& s) {
     q.exec();
 }
 
+void insert(Statement& q, const engine::FrameRecord& f) {
+    const std::size_t len = std::min<std::size_t>(f.len, sizeof f.data);
+    q.bind(1, static_cast<std::int64_t>(f.bus)).bind(2, static_cast<std::int64_t>(f.kind));
+    q.bind(3, static_cast<std::int64_t>(f.direction)).bind(4, static_cast<std::int64_t>(f.id));
+    q.bind(5, static_cast<std::int64_t>(f.flags)).bind(6, static_cast<std::int64_t>(len));
+    q.bind_blob(7, std::span(f.data, len)).bind(8, f.t_capture_s).bind(9, f.t_capture_ns);
+    q.exec();
+}
+
 }  // namespace
 
 void SqliteRecorder::writer_loop() {
@@ -48,8 +58,10 @@ void SqliteRecorder::writer_loop() {
             db_->exec("BEGIN");
             const std::size_t n = samples_.drain(options_.batch_rows,
                                                  [&](const engine::SampleRecord& s) { insert(q.sample, s); });
-            rows += n;
-            rows += events_.drain(options_.batch_rows, [&](const Event& e) {
+            const std::size_t frames = frames_.drain(options_.batch_rows,
+                                                     [&](const engine::FrameRecord& f) { insert(q.frame, f); });
+            rows = std::max(n, frames);
+            rows = std::max(rows, events_.drain(options_.batch_rows, [&](const Event& e) {
                 if (e.is_fault) {
                     q.fault.bind(1, std::string_view(e.name)).bind(2, std::string_view(e.target));
                     q.fault.bind(3, static_cast<std::int64_t>(e.active)).bind(4, e.t_s).exec();
@@ -60,9 +72,10 @@ void SqliteRecorder::writer_loop() {
                     q.health.bind(5, validate::reasons_text(t.reasons)).exec();
                 }
                 events_written_.fetch_add(1, std::memory_order_relaxed);
-            });
+            }));
             db_->exec("COMMIT");
             written_.fetch_add(n, std::memory_order_relaxed);
+            frames_written_.fetch_add(frames, std::memory_order_relaxed);
             if (rows) batches_.fetch_add(1, std::memory_order_relaxed);
         } catch (const RecordError&) {
             write_errors_.fetch_add(1, std::memory_order_relaxed);
@@ -72,9 +85,11 @@ void SqliteRecorder::writer_loop() {
             }
         }
         if (rows >= options_.batch_rows) continue;  // more is waiting
-        if (stopping && samples_.size() == 0 && events_.size() == 0) return;
+        if (stopping && samples_.size() == 0 && events_.size() == 0 && frames_.size() == 0) return;
         std::unique_lock lock(wake_mutex_);
-        wake_.wait_for(lock, interval, [&] { return stop_.load(std::memory_order_acquire) && !stopping; });
+        wake_.wait_for(lock, interval, [&] {
+            return (stop_.load(std::memory_order_acquire) && !stopping) || kick_.exchange(false);
+        });
     }
 }
 
@@ -91,6 +106,9 @@ void SqliteRecorder::write_end(const RunTotals& totals, const engine::Summary& s
     put_counter("recorder", "samples_dropped", c.samples_dropped);
     put_counter("recorder", "events_written", c.events_written);
     put_counter("recorder", "events_dropped", c.events_dropped);
+    put_counter("recorder", "frames_queued", c.frames_queued);
+    put_counter("recorder", "frames_written", c.frames_written);
+    put_counter("recorder", "frames_dropped", c.frames_dropped);
     put_counter("recorder", "batches", c.batches);
     put_counter("recorder", "max_queue_fill", c.max_queue_fill);
     put_counter("recorder", "write_errors", c.write_errors);

@@ -40,6 +40,12 @@ Statement& Statement::bind_null(int i) {
     return *this;
 }
 
+Statement& Statement::bind_blob(int i, std::span<const std::uint8_t> bytes) {
+    if (sqlite3_bind_blob(stmt_, i, bytes.data(), static_cast<int>(bytes.size()), SQLITE_TRANSIENT) != SQLITE_OK)
+        fail(db_, "bind");
+    return *this;
+}
+
 void Statement::exec() {
     const int rc = sqlite3_step(stmt_);
     sqlite3_reset(stmt_);
@@ -80,6 +86,11 @@ std::string Statement::text(int col) const {
     return p ? std::string(reinterpret_cast<const char*>(p),
                            static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col)))
              : std::string();
+}
+
+std::span<const std::uint8_t> Statement::blob(int col) const {
+    const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, col));
+    return {p, p ? static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col)) : 0};
 }
 
 Database::Database(const std::string& path, Mode mode) : path_(path) {

@@ -3,6 +3,7 @@
 // prepared statements with positional binds. Errors throw RecordError (start-up, finish and offline tools
 // only; the frame path never touches SQLite).
 #include <cstdint>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -30,6 +31,7 @@ class Statement {
     Statement& bind(int i, std::int64_t v);
     Statement& bind(int i, std::string_view v);
     Statement& bind_null(int i);
+    Statement& bind_blob(int i, std::span<const std::uint8_t> bytes);
     // Runs an INSERT/UPDATE to completion and resets for the next binds.
     void exec();
     // Steps a query: true while a row is available.
@@ -39,6 +41,7 @@ class Statement {
     double real(int col) const;
     std::int64_t integer(int col) const;
     std::string text(int col) const;
+    std::span<const std::uint8_t> blob(int col) const;  // valid until the next step
     bool is_null(int col) const;
     bool is_real(int col) const;  // a floating-point value (for exact text output)
     int columns() const;

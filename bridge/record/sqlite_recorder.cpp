@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <sstream>
+#include <thread>
 
 #include "bridge/record/schema.hpp"
 #include "bridge/record/sqlite_db.hpp"
@@ -26,8 +27,9 @@ void copy_name(char (&dst)[96], std::string_view src) {
     dst[n] = '\0';
 }
 
-// The unit of "<sensor>.<output>", from a default-built model of that sensor's type ("" when unknown).
-std::string unit_of(const config::BridgeConfig& config, const std::string& model) {
+}  // namespace
+
+std::string parameter_unit(const config::BridgeConfig& config, const std::string& model) {
     const auto dot = model.find('.');
     if (dot == std::string::npos) return "";
     const auto* sensors = config.document["sensor"].as_array();
@@ -46,6 +48,8 @@ std::string unit_of(const config::BridgeConfig& config, const std::string& model
     }
     return "";
 }
+
+namespace {
 
 std::string spec_text(const toml::table& spec, std::string_view key) {
     const auto node = spec[key];
@@ -81,12 +85,18 @@ void write_start(Database& db, const config::BridgeConfig& config) {
                 if (label.empty()) label = spec_text(p.source->spec, key);
         }
         param.bind(1, static_cast<std::int64_t>(i)).bind(2, p.name).bind(3, p.model);
-        param.bind(4, p.model.substr(0, p.model.find('.'))).bind(5, unit_of(config, p.model));
+        param.bind(4, p.model.substr(0, p.model.find('.'))).bind(5, parameter_unit(config, p.model));
         param.bind(6, static_cast<std::int64_t>(p.circular)).bind(7, bus).bind(8, kind).bind(9, label);
         param.bind(10, p.validation.gate_sigma)
             .bind(11, p.validation.confirm_s)
             .bind(12, p.validation.recover_s);
         param.exec();
+    }
+    auto bus = db.prepare("INSERT INTO buses VALUES(?, ?, ?, ?)");
+    for (std::size_t i = 0; i < config.buses.size(); ++i) {
+        const auto& b = config.buses[i];
+        bus.bind(1, static_cast<std::int64_t>(i)).bind(2, b.name).bind(3, config::to_string(b.kind));
+        bus.bind(4, b.extra["interface"].value_or(b.pty.empty() ? b.port : b.pty)).exec();
     }
     db.exec("COMMIT");
 }
@@ -109,7 +119,8 @@ SqliteRecorder::SqliteRecorder(std::unique_ptr<Database> db, std::string path, s
       path_(std::move(path)),
       options_(options),
       samples_(options.sample_capacity),
-      events_(options.event_capacity) {
+      events_(options.event_capacity),
+      frames_(options.frame_capacity) {
     auto q = db_->prepare("SELECT name FROM parameters ORDER BY idx");
     while (q.step()) names_.push_back(q.text(0));
     names_.resize(parameters);
@@ -127,8 +138,19 @@ SqliteRecorder::~SqliteRecorder() {
     }
 }
 
+template <typename T>
+bool SqliteRecorder::push_or_wait(SpscRing<T>& ring, const T& v) {
+    if (ring.push(v)) return true;
+    if (!options_.wait_when_full) return false;
+    do {
+        kick();
+        std::this_thread::sleep_for(std::chrono::microseconds(50));
+    } while (!ring.push(v));
+    return true;
+}
+
 void SqliteRecorder::on_sample(const engine::SampleRecord& s) {
-    if (!samples_.push(s)) {
+    if (!push_or_wait(samples_, s)) {
         dropped_.fetch_add(1, std::memory_order_relaxed);
         return;
     }
@@ -136,14 +158,14 @@ void SqliteRecorder::on_sample(const engine::SampleRecord& s) {
     const std::size_t fill = samples_.size();
     if (fill > max_fill_.load(std::memory_order_relaxed)) max_fill_.store(fill, std::memory_order_relaxed);
     if (fill == options_.batch_rows)
-        wake_.notify_one();  // a full batch is waiting: no need to sit out the interval
+        kick();  // a full batch is waiting: no need to sit out the interval
 }
 
 void SqliteRecorder::on_health(const engine::HealthEvent& e) {
     Event ev;
     ev.health = e;
     ev.t_s = e.transition.t_s;
-    if (!events_.push(ev)) events_dropped_.fetch_add(1, std::memory_order_relaxed);
+    if (!push_or_wait(events_, ev)) events_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 
 void SqliteRecorder::on_fault(std::string_view name, std::string_view target, bool active, double t_s) {
@@ -153,7 +175,16 @@ void SqliteRecorder::on_fault(std::string_view name, std::string_view target, bo
     ev.t_s = t_s;
     copy_name(ev.name, name);
     copy_name(ev.target, target);
-    if (!events_.push(ev)) events_dropped_.fetch_add(1, std::memory_order_relaxed);
+    if (!push_or_wait(events_, ev)) events_dropped_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void SqliteRecorder::on_frame(const engine::FrameRecord& f) {
+    if (!push_or_wait(frames_, f)) {
+        frames_dropped_.fetch_add(1, std::memory_order_relaxed);
+        return;
+    }
+    frames_queued_.fetch_add(1, std::memory_order_relaxed);
+    if (frames_.size() == options_.batch_rows) kick();
 }
 
 RecorderCounters SqliteRecorder::counters() const {
@@ -163,6 +194,9 @@ RecorderCounters SqliteRecorder::counters() const {
     c.events_dropped = events_dropped_.load();
     c.samples_written = written_.load();
     c.events_written = events_written_.load();
+    c.frames_queued = frames_queued_.load();
+    c.frames_dropped = frames_dropped_.load();
+    c.frames_written = frames_written_.load();
     c.batches = batches_.load();
     c.max_queue_fill = max_fill_.load();
     c.write_errors = write_errors_.load();

@@ -28,8 +28,11 @@ class Database;
 struct RecorderOptions {
     std::size_t sample_capacity = 1 << 16;  // samples the queue holds (about 1.3 s at 50,000 samples/s)
     std::size_t event_capacity = 4096;      // health transitions and fault edges
+    std::size_t frame_capacity = 1 << 16;   // raw frames (about 1.3 s at 50,000 frames/s)
     std::size_t batch_rows = 4096;          // rows per transaction at most
     int flush_interval_ms = 50;             // the writer commits at least this often while samples arrive
+    // Offline producers (replay) wait for room instead of dropping; a live run never blocks the frame path.
+    bool wait_when_full = false;
 };
 
 struct RecorderCounters {
@@ -38,6 +41,9 @@ struct RecorderCounters {
     std::uint64_t events_dropped = 0;
     std::uint64_t samples_written = 0;
     std::uint64_t events_written = 0;
+    std::uint64_t frames_queued = 0;
+    std::uint64_t frames_dropped = 0;  // the frame queue was full
+    std::uint64_t frames_written = 0;
     std::uint64_t batches = 0;
     std::uint64_t max_queue_fill = 0;
     std::uint64_t write_errors =
@@ -60,6 +66,9 @@ struct RunTotals {
 };
 RunTotals totals_of(const engine::Engine& e);
 
+// The unit of "<sensor>.<output>", from a default-built model of that sensor's type ("" when unknown).
+std::string parameter_unit(const config::BridgeConfig& config, const std::string& model);
+
 class SqliteRecorder final : public engine::RunObserver {
   public:
     // Creates (or truncates) `path`, writes the configuration and the parameter table, starts the writer.
@@ -73,6 +82,7 @@ class SqliteRecorder final : public engine::RunObserver {
     void on_sample(const engine::SampleRecord& s) override;
     void on_health(const engine::HealthEvent& e) override;
     void on_fault(std::string_view name, std::string_view target, bool active, double t_s) override;
+    void on_frame(const engine::FrameRecord& f) override;
 
     // Flushes the queues, stops the writer, writes counters, fault windows and the summary. Call once, from
     // the thread that feeds the observer, after the run.
@@ -95,6 +105,8 @@ class SqliteRecorder final : public engine::RunObserver {
     SqliteRecorder(std::unique_ptr<Database> db, std::string path, std::size_t parameters,
                    RecorderOptions options);
     void writer_loop();
+    template <typename T>
+    bool push_or_wait(SpscRing<T>& ring, const T& v);
     void stop_writer();
     void write_end(const RunTotals& totals, const engine::Summary& summary, bool complete);
 
@@ -104,11 +116,18 @@ class SqliteRecorder final : public engine::RunObserver {
     std::vector<std::string> names_;  // parameter names, for the summary's tables
     SpscRing<engine::SampleRecord> samples_;
     SpscRing<Event> events_;
+    SpscRing<engine::FrameRecord> frames_;
     // Producer-side counters (the frame path's thread); published to the writer through the atomics.
     std::atomic<std::uint64_t> queued_{0}, dropped_{0}, events_dropped_{0}, max_fill_{0};
-    std::atomic<std::uint64_t> written_{0}, events_written_{0}, batches_{0}, write_errors_{0};
+    std::atomic<std::uint64_t> frames_queued_{0}, frames_dropped_{0};
+    std::atomic<std::uint64_t> written_{0}, events_written_{0}, frames_written_{0}, batches_{0}, write_errors_{0};
     std::mutex wake_mutex_;
     std::condition_variable wake_;
+    std::atomic<bool> kick_{false};  // a producer asks for a batch now (the waits never miss the flag)
+    void kick() {
+        kick_.store(true, std::memory_order_release);
+        wake_.notify_one();
+    }
     std::atomic<bool> stop_{false};
     bool finished_ = false;
     std::thread writer_;

@@ -20,3 +20,8 @@ struct SensorVerdict {
 std::vector<SensorVerdict> sensor_verdicts(const RunData& run);
 
 }  // namespace hilgate::report
+
+namespace hilgate::report {
+// The HTML report and its JSON summary beside a record: RUN.db -> RUN.html, RUN.json. Returns the stem.
+std::string write_report_beside(const std::string& db_path);
+}  // namespace hilgate::report

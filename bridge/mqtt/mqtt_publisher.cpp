@@ -1,0 +1,201 @@
+#include "bridge/mqtt/mqtt_publisher.hpp"
+
+#include <mosquitto.h>
+
+#include <chrono>
+#include <mutex>
+#include <stdexcept>
+
+#include "bridge/record/sqlite_recorder.hpp"
+
+namespace hilgate::mqtt {
+
+namespace {
+
+constexpr std::size_t kSampleRing = 1 << 14;  // at 10 Hz x 100 parameters, over 16 s of backlog
+constexpr std::size_t kHealthRing = 1024;
+
+void check(int rc, const std::string& what) {
+    if (rc != MOSQ_ERR_SUCCESS) throw std::runtime_error("mqtt: " + what + ": " + mosquitto_strerror(rc));
+}
+
+const char* or_null(const std::string& s) { return s.empty() ? nullptr : s.c_str(); }
+
+}  // namespace
+
+MqttPublisher::MqttPublisher(const config::BridgeConfig& bridge, CommandHandler handler)
+    : config_(*bridge.mqtt),
+      topics_{bridge.mqtt->topic_prefix + "/" + bridge.mqtt->bench},
+      handler_(std::move(handler)),
+      gate_(bridge.parameters.size(), bridge.mqtt->rate_hz),
+      samples_(kSampleRing),
+      transitions_(kHealthRing),
+      health_(bridge.parameters.size()) {
+    for (const auto& p : bridge.parameters) {
+        names_.push_back(p.name);
+        units_.push_back(record::parameter_unit(bridge, p.model));
+    }
+    for (std::size_t i = 0; i < health_.size(); ++i) health_[i] = {i, {0, validate::Health::ok, validate::Health::ok, 0}};
+    static std::once_flag init;
+    std::call_once(init, [] { mosquitto_lib_init(); });
+    mosq_ = mosquitto_new(config_.client_id.c_str(), true, this);
+    if (!mosq_) throw std::runtime_error("mqtt: cannot create a client");
+    try {
+        configure();
+    } catch (...) {
+        mosquitto_destroy(mosq_);
+        throw;
+    }
+    drain_ = std::thread([this] { drain_loop(); });
+}
+
+void MqttPublisher::configure() {
+    mosquitto_connect_callback_set(mosq_, on_connect_cb);
+    mosquitto_disconnect_callback_set(mosq_, on_disconnect_cb);
+    mosquitto_message_callback_set(mosq_, on_message_cb);
+    if (!config_.username.empty())
+        check(mosquitto_username_pw_set(mosq_, config_.username.c_str(), or_null(config_.password)), "credentials");
+    if (config_.tls()) {
+        check(mosquitto_tls_set(mosq_, or_null(config_.tls_ca_file), or_null(config_.tls_ca_dir),
+                                or_null(config_.tls_cert_file), or_null(config_.tls_key_file), nullptr),
+              "TLS files");
+        check(mosquitto_tls_insecure_set(mosq_, config_.tls_insecure), "tls_insecure");
+    }
+    const std::string offline = status_payload(false, 0, 0, 0, 0);
+    check(mosquitto_will_set(mosq_, topics_.status().c_str(), static_cast<int>(offline.size()), offline.data(), 1, true),
+          "last will");
+    check(mosquitto_reconnect_delay_set(mosq_, 1, 5, false), "reconnect delay");  // 1 s, then up to 5 s
+    // Asynchronous: a refused connection now is retried by the loop thread, as after a broker restart.
+    const int rc = mosquitto_connect_async(mosq_, config_.host.c_str(), config_.port, config_.keepalive_s);
+    if (rc != MOSQ_ERR_SUCCESS && rc != MOSQ_ERR_ERRNO) check(rc, "connect to " + config_.host);
+    check(mosquitto_loop_start(mosq_), "network thread");
+}
+
+MqttPublisher::~MqttPublisher() {
+    stop_.store(true);
+    wake_.notify_one();
+    if (drain_.joinable()) drain_.join();  // the drain thread publishes "offline" last
+    mosquitto_disconnect(mosq_);
+    mosquitto_loop_stop(mosq_, false);
+    mosquitto_destroy(mosq_);
+}
+
+void MqttPublisher::on_sample(const engine::SampleRecord& s) {
+    if (commands_pending_.load(std::memory_order_relaxed)) run_commands();
+    last_t_s_.store(s.t_capture_s, std::memory_order_relaxed);
+    if (!gate_.pass(s)) {
+        throttled_.fetch_add(1, std::memory_order_relaxed);
+        return;
+    }
+    if (!samples_.push(s)) dropped_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void MqttPublisher::on_health(const engine::HealthEvent& e) {
+    if (!transitions_.push(e)) dropped_.fetch_add(1, std::memory_order_relaxed);
+    wake_.notify_one();  // health goes out now, not at the next drain
+    run_commands();
+}
+
+void MqttPublisher::run_commands() {
+    if (!commands_pending_.exchange(false)) return;
+    std::deque<std::string> requests;
+    {
+        const std::lock_guard lock(command_mutex_);
+        requests.swap(command_queue_);
+    }
+    for (const auto& r : requests) {
+        commands_.fetch_add(1, std::memory_order_relaxed);
+        publish(topics_.reply(), handler_(r), 1, false);
+    }
+}
+
+void MqttPublisher::publish(const std::string& topic, const std::string& payload, int qos, bool retain) {
+    if (!connected_.load(std::memory_order_acquire)) {
+        not_connected_.fetch_add(1, std::memory_order_relaxed);
+        return;
+    }
+    const int rc = mosquitto_publish(mosq_, nullptr, topic.c_str(), static_cast<int>(payload.size()), payload.data(),
+                                     qos, retain);
+    (rc == MOSQ_ERR_SUCCESS ? published_ : not_connected_).fetch_add(1, std::memory_order_relaxed);
+}
+
+void MqttPublisher::publish_retained_state() {
+    publish(topics_.status(),
+            status_payload(true, last_t_s_.load(), published_.load(), throttled_.load(), dropped_.load()), 1, true);
+    for (const auto& h : health_)
+        publish(topics_.health(names_[h.parameter]),
+                health_payload(h.transition.to, h.transition.reasons, h.transition.t_s), 1, true);
+}
+
+void MqttPublisher::drain_loop() {
+    using Clock = std::chrono::steady_clock;
+    const auto heartbeat = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.heartbeat_s));
+    auto next_beat = Clock::now();
+    while (!stop_.load()) {
+        if (republish_.exchange(false)) publish_retained_state();
+        transitions_.drain(kHealthRing, [&](const engine::HealthEvent& e) {
+            if (e.parameter >= health_.size()) return;
+            health_[e.parameter] = e;
+            publish(topics_.health(names_[e.parameter]),
+                    health_payload(e.transition.to, e.transition.reasons, e.transition.t_s), 1, true);
+        });
+        samples_.drain(kSampleRing, [&](const engine::SampleRecord& s) {
+            publish(topics_.value(names_[s.parameter]), value_payload(s, units_[s.parameter]), 0, false);
+        });
+        if (Clock::now() >= next_beat) {
+            publish(topics_.status(),
+                    status_payload(true, last_t_s_.load(), published_.load(), throttled_.load(), dropped_.load()), 1,
+                    true);
+            next_beat += heartbeat;
+            if (next_beat < Clock::now()) next_beat = Clock::now() + heartbeat;
+        }
+        std::unique_lock lock(wake_mutex_);
+        wake_.wait_for(lock, std::chrono::milliseconds(20));
+    }
+    publish(topics_.status(), status_payload(false, 0, 0, 0, 0), 1, true);
+}
+
+void MqttPublisher::on_connect_cb(mosquitto* m, void* self, int rc) {
+    auto* p = static_cast<MqttPublisher*>(self);
+    if (rc != 0) return;  // refused (credentials, ...): the loop retries
+    p->connected_.store(true, std::memory_order_release);
+    p->connects_.fetch_add(1);
+    if (p->config_.commands) mosquitto_subscribe(m, nullptr, p->topics_.commands().c_str(), 1);
+    p->republish_.store(true);  // retained status and health again: the broker may have lost them
+    p->wake_.notify_one();
+}
+
+void MqttPublisher::on_disconnect_cb(mosquitto*, void* self, int) {
+    auto* p = static_cast<MqttPublisher*>(self);
+    p->connected_.store(false, std::memory_order_release);
+    p->disconnects_.fetch_add(1);
+}
+
+void MqttPublisher::on_message_cb(mosquitto*, void* self, const mosquitto_message* m) {
+    auto* p = static_cast<MqttPublisher*>(self);
+    const std::string_view payload(static_cast<const char*>(m->payload), static_cast<std::size_t>(m->payloadlen));
+    auto request = command_request(p->topics_, m->topic, payload);
+    if (!request) return;
+    {
+        const std::lock_guard lock(p->command_mutex_);
+        if (p->command_queue_.size() >= 64) {  // a flood of commands: refuse, counted
+            p->dropped_.fetch_add(1);
+            return;
+        }
+        p->command_queue_.push_back(std::move(*request));
+    }
+    p->commands_pending_.store(true, std::memory_order_release);
+}
+
+MqttCounters MqttPublisher::counters() const {
+    return {published_.load(), throttled_.load(), dropped_.load(), not_connected_.load(),
+            connects_.load(),  disconnects_.load(), commands_.load()};
+}
+
+std::string MqttPublisher::describe() const {
+    return std::string(config_.tls() ? "mqtts://" : "mqtt://") + config_.host + ":" + std::to_string(config_.port) +
+           ", topics " + topics_.base + "/<parameter>, " + topics_.status() +
+           (config_.commands ? ", commands on " + topics_.commands() : "");
+}
+
+}  // namespace hilgate::mqtt

@@ -1,0 +1,42 @@
+#pragma once
+// How a recorded sample becomes a Measurement again. The record keeps the SI value and the raw bus word; the
+// bus encoding of the parameter's source (resolution, SSM meanings, parity, the stream's intervals) comes
+// from the configuration, resolved as the ports resolve it. Pure after construction.
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "bridge/config/bridge_config.hpp"
+#include "bridge/engine/channel.hpp"
+#include "drivers/arinc429/label_db.hpp"
+
+namespace hilgate::replay {
+
+struct RecordedSample {
+    std::uint32_t parameter;  // index into BridgeConfig::parameters
+    double t_capture_s;
+    double measured;  // SI, as the port decoded it
+    std::uint32_t raw;
+    std::int64_t t_publish_ns;  // when the live run republished it (kept: the replayed row is that sample)
+    std::uint8_t health;        // validate::Health the live run gave it (replay compares)
+};
+
+struct StreamEncoding {
+    const a429::LabelDef* label = nullptr;  // ARINC-429 sources; null: the raw value carries no status
+    double quantum_si = 0;
+    double min_interval_s = 0, max_interval_s = 0;
+};
+
+class RecordedStreams {
+public:
+    // Throws ConfigError (file:line) when a source binding does not resolve, as `hilgate check` would.
+    explicit RecordedStreams(const config::BridgeConfig& config);
+    engine::Measurement measurement(const RecordedSample& s) const;
+    const StreamEncoding& encoding(std::size_t parameter) const { return encodings_[parameter]; }
+
+private:
+    std::vector<a429::LabelDb> dbs_;  // per a429 bus with its own labels file (index by bus)
+    std::vector<StreamEncoding> encodings_;
+};
+
+}  // namespace hilgate::replay

@@ -1,0 +1,40 @@
+#pragma once
+// What replay reads from a RUN.db: the configuration it ran with, the fault campaign as it happened, the end
+// time, and the samples streamed in arrival order (a long run does not have to fit in memory).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "bridge/engine/campaign.hpp"
+#include "bridge/record/sqlite_db.hpp"
+#include "bridge/replay/recorded_stream.hpp"
+
+namespace hilgate::replay {
+
+struct RecordingInfo {
+    std::string config_text;  // TOML, includes merged
+    std::string config_path;  // as the run was given it
+    std::string bench;
+    double end_s = 0;
+    std::uint64_t samples = 0;
+    std::vector<engine::FaultWindow> windows;
+};
+
+// Throws RecordError when `db` is not a hilgate record.
+RecordingInfo read_info(record::Database& db);
+
+// Calls f(const RecordedSample&) for every sample in arrival order; returns how many.
+template <typename F>
+std::uint64_t for_each_sample(record::Database& db, F&& f) {
+    auto q = db.prepare("SELECT parameter, t_capture_s, measured, raw, t_publish_ns, health FROM samples ORDER BY rowid");
+    std::uint64_t n = 0;
+    while (q.step()) {
+        f(RecordedSample{static_cast<std::uint32_t>(q.integer(0)), q.real(1), q.real(2),
+                         static_cast<std::uint32_t>(q.integer(3)), q.integer(4),
+                         static_cast<std::uint8_t>(q.integer(5))});
+        ++n;
+    }
+    return n;
+}
+
+}  // namespace hilgate::replay

@@ -1,0 +1,64 @@
+#pragma once
+// Replay: recorded measurements through the same validation the engine runs (Channel: validator, bias
+// correction, decision; ReferenceHistory; the configuration's sensor models stepped on the model tick), with
+// no event loop and no buses. Feed samples in arrival order; the models advance to each capture time as the
+// engine's tick would have advanced them, and every step ticks the channels (staleness). Observers see what a
+// live run's observers see. Pure and deterministic: the same recording and configuration give the same result.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "bridge/config/bridge_config.hpp"
+#include "bridge/engine/campaign.hpp"
+#include "bridge/engine/channel.hpp"
+#include "bridge/engine/model_set.hpp"
+#include "bridge/engine/observer.hpp"
+#include "bridge/engine/reference_history.hpp"
+#include "bridge/engine/summary.hpp"
+#include "bridge/replay/recorded_stream.hpp"
+
+namespace hilgate::replay {
+
+class Replayer {
+public:
+    // `windows`: the fault campaign as recorded (what really happened), for the fault edges and the summary.
+    Replayer(const config::BridgeConfig& config, std::vector<engine::FaultWindow> windows);
+
+    void add_observer(engine::RunObserver* o) { observers_.push_back(o); }
+    // One recorded sample; the models are stepped up to its capture time first. Samples of an unknown
+    // parameter (a configuration with fewer parameters) are counted and skipped.
+    void feed(const RecordedSample& s);
+    // Steps the models (and the staleness ticks) to the end of the recording.
+    void finish(double end_s);
+
+    engine::Summary summary() const;
+    const std::vector<engine::Channel>& channels() const { return channels_; }
+    const std::vector<engine::HealthEvent>& events() const { return events_; }
+    const std::vector<engine::FaultWindow>& windows() const { return windows_; }
+    double now_s() const { return models_t_s_; }
+    std::uint64_t model_steps() const { return model_steps_; }
+    std::uint64_t samples() const { return samples_; }
+    std::uint64_t skipped() const { return skipped_; }
+
+private:
+    void step_to(double t_s);
+    void step_models(double t_s);
+    void report_events();
+    engine::ReferenceValue model_reference(std::size_t parameter) const;
+
+    const config::BridgeConfig* config_;
+    engine::ModelSet models_;
+    RecordedStreams streams_;
+    std::vector<engine::Channel> channels_;
+    std::vector<std::pair<models::SensorModel*, std::size_t>> links_;
+    std::vector<engine::ReferenceHistory> history_;
+    std::vector<engine::FaultWindow> windows_;
+    std::vector<bool> fault_active_;
+    std::vector<engine::HealthEvent> events_;
+    std::vector<engine::RunObserver*> observers_;
+    std::size_t events_reported_ = 0;
+    double model_dt_s_ = 0.01, models_t_s_ = 0;
+    std::uint64_t model_steps_ = 0, samples_ = 0, skipped_ = 0;
+};
+
+}  // namespace hilgate::replay

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# `hilgate export --candump` checked by independent parsers: a schema-2 record with CAN frames written by
+# hand through Python's sqlite3 (classic, extended, FD with BRS, remote; in and out), exported, then read back
+# by can-utils' own log parser (log2long: canplayer needs a CAN socket even to parse, this kernel has none)
+# and by python-can's CanutilsLogReader when it is installed.
+set -euo pipefail
+h=${HILGATE:?}
+dir=$(mktemp -d "${HILGATE_BUILD_DIR:-/tmp}/export-candump-test.XXXXXX")
+trap 'rm -rf "$dir"' EXIT
+fail() { cat "$dir/can.log" "$dir/long.txt" 2>/dev/null; echo "FAIL: $*" >&2; exit 1; }
+command -v log2long >/dev/null || fail "log2long missing (apt-get install can-utils)"
+
+python3 - "$dir/run.db" <<'PY'
+import sqlite3, sys
+db = sqlite3.connect(sys.argv[1])
+db.executescript("""
+CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);
+CREATE TABLE samples(parameter INTEGER);
+CREATE TABLE buses(idx INTEGER PRIMARY KEY, name TEXT, kind TEXT, interface TEXT);
+CREATE TABLE frames(bus INTEGER, kind INTEGER, direction INTEGER, id INTEGER, flags INTEGER, len INTEGER,
+  data BLOB, t_capture_s REAL, t_capture_ns INTEGER);
+INSERT INTO meta VALUES('schema_version', '2');
+INSERT INTO buses VALUES(0, 'adc-429', 'a429', '/tmp/x'), (1, 'nav-can', 'can', 'vcan3');
+""")
+t0 = 1_700_000_000_000_000_000
+rows = [
+    (1, 1, 0, 0x123, 0, 3, bytes([0x11, 0x22, 0x33])),           # classic 11-bit
+    (1, 1, 0, 0x80000000 | 0x18FEF100, 0, 8, bytes(range(8))),  # extended
+    (1, 1, 1, 0x456, 1 | 2, 12, bytes(range(12))),              # FD + BRS, sent by us
+    (1, 1, 0, 0x7FF, 4, 4, bytes(4)),                           # remote, 4 bytes requested
+    (0, 0, 0, 0o203, 0, 4, bytes([0xC1, 0x40, 0x7E, 0x65])),     # an ARINC-429 word: not in the log
+]
+for i, (bus, kind, d, id_, flags, n, data) in enumerate(rows):
+    db.execute("INSERT INTO frames VALUES(?,?,?,?,?,?,?,?,?)", (bus, kind, d, id_, flags, n, data, i * 0.25, t0 + i * 250_000_000))
+db.commit()
+PY
+"$h" export "$dir/run.db" --candump "$dir/can.log" 2>"$dir/err" || fail "export: $(cat "$dir/err")"
+grep -q "4 CAN frames" "$dir/err" || fail "export count: $(cat "$dir/err")"
+log2long <"$dir/can.log" >"$dir/long.txt"
+python3 - "$dir/long.txt" <<'PY' || fail "log2long output"
+import sys
+lines = [l.split() for l in open(sys.argv[1]) if l.strip()]
+assert len(lines) == 4, lines
+# log2long: (time) iface id [len] bytes...
+assert lines[0][:4] == ["(1700000000.000000)", "vcan3", "123", "[3]"] and lines[0][4:7] == ["11", "22", "33"], lines[0]
+assert lines[1][2] == "18FEF100" and lines[1][3] == "[8]" and lines[1][4:12] == ["00", "01", "02", "03", "04", "05", "06", "07"], lines[1]
+assert lines[2][0] == "(1700000000.500000)" and lines[2][2] == "456" and lines[2][3] == "[12]", lines[2]
+assert lines[3][2] == "7FF" and "remote" in " ".join(lines[3]), lines[3]
+PY
+"$h" export "$dir/run.db" --candump "$dir/out.log" --direction out 2>/dev/null
+[ "$(wc -l <"$dir/out.log")" = 1 ] || fail "direction out: $(cat "$dir/out.log")"
+grep -q "456##1000102030405060708090A0B" "$dir/out.log" || fail "direction out: $(cat "$dir/out.log")"
+if python3 -c 'import can' 2>/dev/null; then
+    python3 - "$dir/can.log" <<'PY' || fail "python-can"
+import can, sys
+msgs = list(can.CanutilsLogReader(sys.argv[1]))
+assert len(msgs) == 4, msgs
+assert msgs[0].arbitration_id == 0x123 and bytes(msgs[0].data) == b"\x11\x22\x33" and not msgs[0].is_extended_id
+assert msgs[1].arbitration_id == 0x18FEF100 and msgs[1].is_extended_id
+assert msgs[2].is_fd and msgs[2].bitrate_switch and len(msgs[2].data) == 12
+assert msgs[3].is_remote_frame
+assert abs(msgs[1].timestamp - 1700000000.25) < 1e-6
+PY
+else
+    echo "python-can not installed: checked with log2long only"
+fi
+echo "export candump test passed"

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# `hilgate replay` on a real recorded run: with the recorded configuration it reproduces the run's verdict
+# and health sample for sample, writes a new record and report; onto a configuration whose gates are far
+# wider than the injected faults over their sigmas, the faults go undetected and the verdict is FAIL (exit 1).
+set -euo pipefail
+h=${HILGATE:?}
+src=${HILGATE_SOURCE_DIR:?}
+dir=$(mktemp -d "${HILGATE_BUILD_DIR:-/tmp}/replay-test.XXXXXX")
+trap 'rm -rf "$dir"' EXIT
+fail() { cat "$dir"/*.out 2>/dev/null | tail -40; echo "FAIL: $*" >&2; exit 1; }
+
+sed -e "s|/tmp/hilgate-demo|$dir|g" -e 's/port = 15020/port = 0/' "$src/examples/demo.toml" >"$dir/bench.toml"
+"$h" run "$dir/bench.toml" --duration 240 --no-status --record "$dir/run.db" >"$dir/run.out" 2>&1 || fail "run"
+live_verdict=$(sqlite3 "$dir/run.db" "SELECT value FROM meta WHERE key = 'verdict'" 2>/dev/null ||
+    python3 -c 'import sqlite3, sys; print(sqlite3.connect(sys.argv[1]).execute("SELECT value FROM meta WHERE key = \"verdict\"").fetchone()[0])' "$dir/run.db")
+
+set +e
+"$h" replay "$dir/run.db" --out "$dir/same.db" >"$dir/same.out" 2>&1
+rc=$?
+set -e
+[ "$live_verdict" = PASS ] && [ $rc != 0 ] && fail "replay of a PASS run exited $rc"
+grep -q "health differs from the record on 0 samples" "$dir/same.out" || fail "replay differs from the live run"
+[ -s "$dir/same.html" ] && [ -s "$dir/same.json" ] || fail "no report beside the replay record"
+python3 - "$dir/run.db" "$dir/same.db" <<'PY' || fail "replay record"
+import sqlite3, sys
+live, rep = (sqlite3.connect(p) for p in sys.argv[1:3])
+q = "SELECT parameter, t_capture_s, health, published FROM samples ORDER BY rowid"
+a, b = live.execute(q).fetchall(), rep.execute(q).fetchall()
+assert len(a) == len(b) and len(a) > 10000, (len(a), len(b))
+assert a == b, next((x, y) for x, y in zip(a, b) if x != y)
+assert rep.execute("SELECT value FROM meta WHERE key = 'replay_of'").fetchone()[0] == sys.argv[1]
+t = lambda db: db.execute("SELECT parameter, t_s, to_health FROM health ORDER BY rowid").fetchall()
+assert t(live) == t(rep), (t(live)[:5], t(rep)[:5])
+PY
+
+# Gates a million sigma wide: nothing is ever rejected, so no injected fault is detected.
+awk '{ print } /^\[\[parameter\]\]/ { print "gate_sigma = 1e6" }' "$dir/bench.toml" >"$dir/wide.toml"
+set +e
+"$h" replay "$dir/run.db" --onto "$dir/wide.toml" --no-record --as-fast-as-possible >"$dir/wide.out" 2>&1
+rc=$?
+set -e
+[ $rc = 1 ] || fail "replay onto wide gates exited $rc, expected 1 (FAIL)"
+grep -q "MISSED" "$dir/wide.out" || fail "no missed fault with wide gates"
+grep -q "Record:" "$dir/wide.out" && fail "--no-record wrote a record"
+
+# A candump log onto a configuration without CAN buses is a usage error (exit 2).
+echo "(1.000000) can0 123#11" >"$dir/x.log"
+set +e
+"$h" replay "$dir/x.log" --onto "$dir/bench.toml" >"$dir/log.out" 2>&1
+rc=$?
+set -e
+[ $rc = 2 ] || fail "log onto a bench without CAN exited $rc"
+echo "replay test passed"
