@@ -34,6 +34,8 @@ class AltitudeBlender {
 
   private:
     AltitudeBlenderSettings s_;
+    double radio_fraction_;  // radio_sigma_percent / 100
+    double walk_variance_rate_, baro_variance_;
     double bias_ = 0.0;
     double p_ = 0.0;
     bool initialised_ = false;
