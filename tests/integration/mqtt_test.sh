@@ -14,7 +14,8 @@ pids=()
 trap 'for p in "${pids[@]}" ${broker:-}; do kill -9 $p 2>/dev/null || true; done; rm -rf "$dir"' EXIT
 fail() { for f in "$dir"/*.out "$dir"/broker.log; do echo "== $f"; tail -20 "$f"; done 2>/dev/null; echo "FAIL: $*" >&2; exit 1; }
 
-port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+free_port() { python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
+port=$(free_port)
 printf 'listener %s 127.0.0.1\nallow_anonymous true\npersistence false\n' "$port" >"$dir/mosquitto.conf"
 start_broker() {
     mosquitto -c "$dir/mosquitto.conf" >>"$dir/broker.log" 2>&1 &
@@ -25,10 +26,12 @@ start_broker() {
 sub() { mosquitto_sub -h 127.0.0.1 -p "$port" "$@"; }
 start_broker
 
-# The demo bench, twice: own ptys, control socket and bench name, no scripted campaign, an [mqtt] section.
+# The demo bench, twice: own ptys, control socket, ports, CAN interfaces (none such: the in-process loopback)
+# and bench name, no scripted campaign, an [mqtt] section.
 for b in a b; do
     mkdir -p "$dir/$b"
     sed -e "s|/tmp/hilgate-demo|$dir/$b|g" -e 's/port = 15020/port = 0/' -e "s/^name = \"demo\"/name = \"bench-$b\"/" \
+        -e "s/15021/$(free_port)/g" -e "s/\"vcan\([01]\)\"/\"hgt$b\1\"/" \
         "$src/examples/demo.toml" |
         awk '/^\[\[fault\]\]/ { skip = 1 } /^\[\[(bus|sensor|parameter)\]\]/ { skip = 0 } !skip' >"$dir/$b.toml"
     printf '\n[mqtt]\nhost = "127.0.0.1"\nport = %s\nheartbeat_s = 0.5\nkeepalive_s = 5\nrate_hz = 5\n' "$port" >>"$dir/$b.toml"

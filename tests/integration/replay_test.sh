@@ -9,7 +9,8 @@ dir=$(mktemp -d "${HILGATE_BUILD_DIR:-/tmp}/replay-test.XXXXXX")
 trap 'rm -rf "$dir"' EXIT
 fail() { cat "$dir"/*.out 2>/dev/null | tail -40; echo "FAIL: $*" >&2; exit 1; }
 
-sed -e "s|/tmp/hilgate-demo|$dir|g" -e 's/port = 15020/port = 0/' "$src/examples/demo.toml" >"$dir/bench.toml"
+device_port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+sed -e "s|/tmp/hilgate-demo|$dir|g" -e 's/port = 15020/port = 0/' -e "s/15021/$device_port/g" "$src/examples/demo.toml" >"$dir/bench.toml"
 "$h" run "$dir/bench.toml" --duration 240 --no-status --record "$dir/run.db" >"$dir/run.out" 2>&1 || fail "run"
 live_verdict=$(sqlite3 "$dir/run.db" "SELECT value FROM meta WHERE key = 'verdict'" 2>/dev/null ||
     python3 -c 'import sqlite3, sys; print(sqlite3.connect(sys.argv[1]).execute("SELECT value FROM meta WHERE key = \"verdict\"").fetchone()[0])' "$dir/run.db")
@@ -24,10 +25,16 @@ grep -q "health differs from the record on 0 samples" "$dir/same.out" || fail "r
 python3 - "$dir/run.db" "$dir/same.db" <<'PY' || fail "replay record"
 import sqlite3, sys
 live, rep = (sqlite3.connect(p) for p in sys.argv[1:3])
-q = "SELECT parameter, t_capture_s, health, published FROM samples ORDER BY rowid"
+q = "SELECT parameter, t_capture_s, health FROM samples ORDER BY rowid"
 a, b = live.execute(q).fetchall(), rep.execute(q).fetchall()
 assert len(a) == len(b) and len(a) > 10000, (len(a), len(b))
 assert a == b, next((x, y) for x, y in zip(a, b) if x != y)
+# Corrected values too, where the replay knows the bus encoding (ARINC-429: resolution, SSM, parity); other
+# sources replay without their quantisation term, so their learnt bias may differ in the last digits.
+q = ("SELECT s.published FROM samples s JOIN parameters p ON p.idx = s.parameter "
+     "WHERE p.source_kind = 'a429' ORDER BY s.rowid")
+a, b = live.execute(q).fetchall(), rep.execute(q).fetchall()
+assert len(a) > 10000 and a == b, next((x, y) for x, y in zip(a, b) if x != y)
 assert rep.execute("SELECT value FROM meta WHERE key = 'replay_of'").fetchone()[0] == sys.argv[1]
 t = lambda db: db.execute("SELECT parameter, t_s, to_health FROM health ORDER BY rowid").fetchall()
 assert t(live) == t(rep), (t(live)[:5], t(rep)[:5])
