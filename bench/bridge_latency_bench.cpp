@@ -33,11 +33,13 @@
 #include <thread>
 #include <vector>
 
+#include "bench/bridge_latency_match.hpp"
 #include "drivers/arinc429/codec.hpp"
 #include "drivers/arinc429/framer_cobs.hpp"
 #include "drivers/arinc429/label_db.hpp"
 
 using namespace hilgate;
+using namespace hilgate::bench;
 
 namespace {
 
@@ -100,11 +102,6 @@ struct Stream {
     double next_s;
     std::uint32_t counter = 0;
     std::uint32_t modulo;  // distinct values the label carries: each word of a stream is unique for a while
-};
-
-struct Stamp {
-    std::uint32_t word;
-    std::int64_t t_ns;
 };
 
 struct Channel {
@@ -277,6 +274,13 @@ CpuSample cpu_of(pid_t pid) {
     return {static_cast<double>(utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK)), now_ns()};
 }
 
+double vm_hwm_mib(pid_t pid) {  // peak resident set so far
+    std::ifstream f("/proc/" + std::to_string(pid) + "/status");
+    for (std::string line; std::getline(f, line);)
+        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+    return NAN;
+}
+
 std::string loadavg() {
     std::ifstream f("/proc/loadavg");
     std::string a, b, c;
@@ -356,75 +360,14 @@ int wait_hilgate(pid_t pid) {
     return 128 + SIGKILL;
 }
 
-struct RunResult {
-    double p50_us = 0, p99_us = 0, p999_us = 0, max_us = 0, cpu_pct = 0, words_per_s = 0;
-    std::uint64_t sent = 0, matched = 0, lost = 0, unexpected = 0, stalls = 0;
-    std::string load_before, load_after;
-    int exit_code = 0;
-    std::int64_t first_lost_ns = 0, last_lost_ns = 0;
-    std::uint64_t bad_frames = 0;   // cut frames seen on the output (a short write by hilgate)
-    std::vector<Stamp> lost_words;  // the first ones, for --keep
-    std::vector<std::int64_t>
-        lost_twins;  // when a word equal to it came out, relative to its sending (-1: never)
-};
-
-// Received words matched to sent ones per (label, SDI bits) stream, in order; latencies of the measured
-// window.
-void match(const Channel& ch, std::vector<std::int64_t>& latencies, RunResult& r) {
-    std::vector<std::vector<std::uint32_t>> by_key(1024);
-    for (std::uint32_t i = 0; i < ch.sent.size(); ++i) by_key[ch.sent[i].word & 0x3FF].push_back(i);
-    std::vector<std::size_t> next(1024, 0);
-    std::vector<bool> seen(ch.sent.size(), false);
-    std::vector<std::int64_t> latency_of(ch.sent.size(), 0);
-    for (const Stamp& rx : ch.received) {
-        const auto& list = by_key[rx.word & 0x3FF];
-        std::size_t& p = next[rx.word & 0x3FF];
-        std::size_t q = p;
-        // A word out before its twin went in is a substitute (a stream the bridge saw as stale), not a match.
-        const auto is_twin = [&](std::size_t j) {
-            return ch.sent[list[j]].word == rx.word && ch.sent[list[j]].t_ns != 0 &&
-                   ch.sent[list[j]].t_ns <= rx.t_ns;
-        };
-        while (q < list.size() && q < p + 256 && !is_twin(q)) ++q;
-        if (q >= list.size() || !is_twin(q)) {
-            ++r.unexpected;
-            continue;
-        }
-        seen[list[q]] = true;
-        latency_of[list[q]] = rx.t_ns - ch.sent[list[q]].t_ns;
-        p = q + 1;
-    }
-    for (std::size_t i = ch.measure_first; i < ch.measure_end; ++i) {
-        ++r.sent;
-        if (!seen[i]) {
-            if (r.lost++ == 0 || ch.sent[i].t_ns < r.first_lost_ns) r.first_lost_ns = ch.sent[i].t_ns;
-            r.last_lost_ns = std::max(r.last_lost_ns, ch.sent[i].t_ns);
-            if (r.lost_words.size() < 100) {
-                r.lost_words.push_back({ch.sent[i].word, ch.sent[i].t_ns});
-                const auto same = std::find_if(ch.received.begin(), ch.received.end(),
-                                               [&](const Stamp& x) { return x.word == ch.sent[i].word; });
-                r.lost_twins.push_back(same == ch.received.end() ? -1 : same->t_ns - ch.sent[i].t_ns);
-            }
-            continue;
-        }
-        ++r.matched;
-        latencies.push_back(latency_of[i]);
-    }
-    r.stalls += ch.stalls;
-    r.bad_frames += ch.reader.counters().framing_errors + ch.reader.counters().overruns;
-}
-
-double percentile(std::vector<std::int64_t>& v, double q) {
-    if (v.empty()) return NAN;
-    const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-    return static_cast<double>(v[k]) * 1e-3;
-}
-
 RunResult summarise(std::vector<Channel>& channels, const CpuSample& c0, const CpuSample& c1) {
     RunResult r;
     std::vector<std::int64_t> lat;
-    for (const auto& ch : channels) match(ch, lat, r);
+    for (const auto& ch : channels) {
+        match(ch.sent, ch.received, ch.measure_first, ch.measure_end, lat, r);
+        r.stalls += ch.stalls;
+        r.bad_frames += ch.reader.counters().framing_errors + ch.reader.counters().overruns;
+    }
     const double wall_s = static_cast<double>(c1.t_ns - c0.t_ns) * 1e-9;
     r.cpu_pct = 100.0 * (c1.cpu_s - c0.cpu_s) / wall_s;
     r.words_per_s = static_cast<double>(r.sent) / wall_s;
@@ -506,6 +449,7 @@ RunResult run_once(const Options& o, const std::vector<Stream>& schedule, int in
     }
     usleep(300'000);
     const auto [c0, c1] = play(channels, o, pid);
+    const double rss_mib = vm_hwm_mib(pid);
     const int exit_code = wait_hilgate(pid);  // read until it ends: its write-drop counter stays meaningful
     stop = true;
     receiver.join();
@@ -522,6 +466,7 @@ RunResult run_once(const Options& o, const std::vector<Stream>& schedule, int in
                     static_cast<double>(r.first_lost_ns - c0.t_ns) * 1e-9,
                     static_cast<double>(r.last_lost_ns - c0.t_ns) * 1e-9);
     r.exit_code = exit_code;
+    r.rss_mib = rss_mib;
     if (exit_code != 0)
         std::fprintf(stderr, "hilgate exited %d: see %s/hilgate.err\n", exit_code, dir.c_str());
     r.load_before = load_before;
@@ -534,20 +479,14 @@ RunResult run_once(const Options& o, const std::vector<Stream>& schedule, int in
 
 void print(const char* what, const RunResult& r) {
     std::printf(
-        "%-7s p50 %7.1f us  p99 %7.1f us  p99.9 %7.1f us  max %8.1f us  cpu %5.1f %%  in %.0f words/s  "
+        "%-7s p50 %7.1f us  p99 %7.1f us  p99.9 %7.1f us  max %8.1f us  cpu %5.1f %%  rss %.1f MiB  in %.0f "
+        "words/s  "
         "lost %llu of %llu  unexpected %llu  bad frames %llu  stalls %llu  load %s -> %s\n",
-        what, r.p50_us, r.p99_us, r.p999_us, r.max_us, r.cpu_pct, r.words_per_s,
+        what, r.p50_us, r.p99_us, r.p999_us, r.max_us, r.cpu_pct, r.rss_mib, r.words_per_s,
         static_cast<unsigned long long>(r.lost), static_cast<unsigned long long>(r.sent),
         static_cast<unsigned long long>(r.unexpected), static_cast<unsigned long long>(r.bad_frames),
         static_cast<unsigned long long>(r.stalls), r.load_before.c_str(), r.load_after.c_str());
     std::fflush(stdout);
-}
-
-double median_of(std::vector<RunResult>& runs, double RunResult::*field) {
-    std::vector<double> v;
-    for (const auto& r : runs) v.push_back(r.*field);
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
 }
 
 Options parse_options(int argc, char** argv) {
