@@ -99,8 +99,7 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
     std::cerr << "hilgate: bench '" << config.bench.name << "' running";
     if (config.bench.duration_s > 0 || options.duration_s > 0) std::cerr << " (Ctrl-C stops early)";
     std::cerr << '\n';
-    for (const auto& p : e.a429_ports()) std::cerr << "  bus " << p->config().name << ": " << p->describe() << '\n';
-    for (const auto& m : e.modbus_servers()) std::cerr << "  bus " << m->config().name << ": " << m->describe() << '\n';
+    for (const auto& p : e.ports()) std::cerr << "  bus " << p->config().name << ": " << p->describe() << '\n';
     if (mqtt) std::cerr << "  mqtt: " << mqtt->describe() << '\n';
     e.run();
     std::cout << (tty ? "\x1b[H\x1b[2J" : "") << engine::status_table(e) << '\n';

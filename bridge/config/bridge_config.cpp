@@ -72,8 +72,15 @@ BusConfig parse_bus(const toml::table& t) {
     else if (kind == "modbus-client") b.kind = BusKind::modbus_client;
     else fail_at(*t.get("kind"), "bus kind '" + kind + "' is not a429, can, modbus-server or modbus-client");
     if (b.kind != BusKind::a429) {
-        for (const auto& [key, node] : t)
-            if (key.str() != "name" && key.str() != "kind") b.extra.insert(key, node);  // read by that bus's adapter
+        b.emulate = get<bool>(t, "emulate").value_or(false);
+        b.readback = get<bool>(t, "readback").value_or(false);
+        if (b.readback && b.kind != BusKind::can) fail_at(*t.get("readback"), "readback = true is for a429 and can buses");
+        if (b.emulate && b.kind == BusKind::modbus_server)
+            fail_at(*t.get("emulate"), "a modbus-server bus republishes; emulate a device with kind = \"modbus-client\"");
+        for (const auto& [key, node] : t) {
+            const auto k = key.str();
+            if (k != "name" && k != "kind" && k != "emulate" && k != "readback") b.extra.insert(key, node);  // read by that bus's adapter
+        }
         return b;
     }
     check_keys(t, {"name", "kind", "port", "pty", "baud", "frame", "flow", "framing", "label_order", "byte_order",

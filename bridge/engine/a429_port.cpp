@@ -1,8 +1,10 @@
 #include "bridge/engine/a429_port.hpp"
 
 #include <cmath>
+#include <sys/epoll.h>
 
 #include "bridge/config/toml_reader.hpp"
+#include "bridge/record/frames.hpp"
 #include "drivers/serial/open.hpp"
 #include "drivers/serial/virtual_bus.hpp"
 
@@ -61,8 +63,8 @@ unsigned ssm_code(const a429::LabelDef& def, PublishStatus status, double value)
     return 1;  // a table without that meaning: NCD's usual code
 }
 
-A429Port::A429Port(const config::BusConfig& bus, bool open_devices)
-    : bus_(&bus), db_(labels_of(bus)), reader_framer_(framer_of(bus)), writer_framer_(framer_of(bus)) {
+A429Port::A429Port(const config::BusConfig& bus, std::uint16_t index, bool open_devices)
+    : BusPort(bus, index), db_(labels_of(bus)), reader_framer_(framer_of(bus)), writer_framer_(framer_of(bus)) {
     const auto settings = settings_of(bus);
     if (!open_devices) return;
     if (!bus.pty.empty()) {
@@ -119,8 +121,8 @@ void A429Port::on_readback() {
 }
 
 std::string A429Port::describe() const {
-    std::string where = bus_->pty.empty() ? bus_->port : bus_->pty + " (virtual)";
-    return bus_->framing + " on " + where + (bus_->emulate ? ", emulated sensors" : "");
+    std::string where = config().pty.empty() ? config().port : config().pty + " (virtual)";
+    return config().framing + " on " + where + (config().emulate ? ", emulated sensors" : "");
 }
 
 A429Port::Bound A429Port::resolve(std::size_t parameter, const config::Binding& b, bool output) const {
@@ -135,7 +137,7 @@ A429Port::Bound A429Port::resolve(std::size_t parameter, const config::Binding& 
     if (!def)
         throw ConfigError(b.file, b.line,
                           "label " + *label_text + (equipment.empty() ? "" : " of equipment '" + equipment + "'") +
-                              " is not in the label database of bus '" + bus_->name + "'");
+                              " is not in the label database of bus '" + config().name + "'");
     const auto unit = units::to_si(def->unit);
     if (!unit) throw ConfigError(b.file, b.line, "label " + *label_text + " has unit '" + def->unit + "' with no SI conversion");
     Bound out{parameter, def, *unit, std::nullopt, std::nullopt, false};
@@ -148,29 +150,57 @@ A429Port::Bound A429Port::resolve(std::size_t parameter, const config::Binding& 
     return out;
 }
 
-void A429Port::bind_input(std::size_t parameter, const config::Binding& b) {
+Intervals A429Port::bind_input(std::size_t parameter, const config::ParameterConfig&, const config::Binding& b) {
     Bound bound = resolve(parameter, b, false);
     inputs_by_label_[bound.def->label].push_back(bound);
     if (input_by_parameter_.size() <= parameter) input_by_parameter_.resize(parameter + 1);
     input_by_parameter_[parameter] = bound;
+    return {bound.def->min_interval_ms / 1000.0, bound.def->max_interval_ms / 1000.0};
 }
 
-void A429Port::bind_output(std::size_t parameter, const config::Binding& b) {
+void A429Port::bind_output(std::size_t parameter, const config::ParameterConfig&, const config::Binding& b) {
     if (outputs_by_parameter_.size() <= parameter) outputs_by_parameter_.resize(parameter + 1);
     outputs_by_parameter_[parameter].push_back(resolve(parameter, b, true));
 }
 
-std::pair<double, double> A429Port::input_intervals(std::size_t parameter) const {
-    if (parameter >= input_by_parameter_.size() || !input_by_parameter_[parameter]) return {0, 0};
-    const auto* def = input_by_parameter_[parameter]->def;
-    return {def->min_interval_ms / 1000.0, def->max_interval_ms / 1000.0};
+void A429Port::attach(EventLoop& loop, PortHost& host) {
+    host_ = &host;
+    if (!port_) return;
+    loop.add(port_->fd(), EPOLLIN, [this](std::uint32_t) { on_readable(); });
+    if (readback_) loop.add(readback_->fd(), EPOLLIN, [this](std::uint32_t) { on_readback(); });
 }
 
-int A429Port::read_fd() const { return port_ ? port_->fd() : -1; }
+void A429Port::counters(std::vector<NamedCounter>& out) const {
+    const auto& c = counters_;
+    const auto& f = reader_framer_->counters();
+    out.insert(out.end(), {{"words_in", c.words_in},
+                           {"words_out", c.words_out},
+                           {"emulated_out", c.emulated_out},
+                           {"framing_errors", f.framing_errors},
+                           {"parity_errors", f.parity_errors},
+                           {"garbage_bytes", f.garbage_bytes},
+                           {"overruns", f.overruns},
+                           {"unknown_labels", c.unknown_labels},
+                           {"bad_values", c.bad_values},
+                           {"out_of_range", c.out_of_range},
+                           {"write_drops", c.write_drops},
+                           {"read_errors", c.read_errors}});
+    if (!readback_) return;
+    const auto& r = readback_counters_;
+    out.insert(out.end(), {{"readback_words", r.words},
+                           {"readback_normal", r.normal},
+                           {"readback_flagged", r.flagged},
+                           {"readback_parity_errors", r.parity_errors},
+                           {"readback_framing_errors", r.framing_errors}});
+}
 
-void A429Port::on_readable(double t_s, MeasurementSink& sink) {
-    sink_ = &sink;
-    now_s_ = t_s;
+void A429Port::record(std::uint32_t word, std::uint8_t channel, FrameDirection direction, double t_s) {
+    if (!host_ || !host_->wants_frames()) return;
+    host_->on_frame(hilgate::record::frame_record_of_word(word, channel, index(), direction, t_s, realtime_ns()));
+}
+
+void A429Port::on_readable() {
+    now_s_ = host_->clock_s();
     std::array<std::byte, 4096> buffer;
     for (int i = 0; i < 16; ++i) {  // bounded: other devices get their turn
         auto n = port_->read(buffer);
@@ -181,11 +211,11 @@ void A429Port::on_readable(double t_s, MeasurementSink& sink) {
         if (*n == 0) break;
         reader_framer_->feed(std::span(buffer.data(), *n), *this);
     }
-    sink_ = nullptr;
 }
 
 void A429Port::on_word(const a429::ReceivedWord& w) {
     ++counters_.words_in;
+    record(w.word, w.channel, FrameDirection::in, capture_time(w));
     const auto& bound = inputs_by_label_[a429::label_of(w.word)];
     bool matched = false;
     for (const Bound& b : bound) {
@@ -206,7 +236,7 @@ void A429Port::on_word(const a429::ReceivedWord& w) {
         m.failure_declared = meaning == a429::SsmMeaning::failure_warning;
         m.parity_ok = a429::parity_ok(w.word);
         m.raw = w.word;
-        sink_->on_measurement(b.parameter, m);
+        host_->on_measurement(b.parameter, m);
     }
     if (!matched) ++counters_.unknown_labels;
 }
@@ -214,7 +244,7 @@ void A429Port::on_word(const a429::ReceivedWord& w) {
 double A429Port::capture_time(const a429::ReceivedWord& w) const {
     // An emulated converter stamps each word with the simulation time it was sampled (31 bits of us, as the
     // NAV429 recorder's clock): the latest time not after now with those low bits.
-    if (!bus_->emulate || !w.timestamp_us) return now_s_;
+    if (!config().emulate || !w.timestamp_us) return now_s_;
     constexpr std::int64_t kWrap = std::int64_t{1} << 31;
     const auto now_us = static_cast<std::int64_t>(std::llround(now_s_ * 1e6));
     const std::int64_t back = ((now_us - static_cast<std::int64_t>(*w.timestamp_us)) % kWrap + kWrap) % kWrap;
@@ -243,10 +273,12 @@ bool A429Port::transmit(serial::ByteStream& stream, const Bound& out, double val
         ++counters_.write_drops;  // a partial frame is resynchronised away by the reader's framer
         return false;
     }
+    if (&stream == port_.get() && host_ && host_->wants_frames())
+        record(*word, rx.channel, FrameDirection::out, host_->clock_s());
     return true;
 }
 
-void A429Port::publish(std::size_t parameter, const Decision& d) {
+void A429Port::publish(std::size_t parameter, const Decision& d, validate::Health) {
     if (parameter >= outputs_by_parameter_.size()) return;
     for (const Bound& out : outputs_by_parameter_[parameter]) {
         const unsigned ssm = ssm_code(*out.def, d.status, d.value);

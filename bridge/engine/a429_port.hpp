@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "bridge/config/bridge_config.hpp"
+#include "bridge/engine/bus_port.hpp"
 #include "bridge/engine/channel.hpp"
 #include "drivers/arinc429/codec.hpp"
 #include "drivers/arinc429/framer.hpp"
@@ -36,49 +37,32 @@ struct ReadbackCounters {
     std::uint64_t framing_errors = 0;
 };
 
-// Bus-level faults an emulated converter applies to one parameter's words.
-struct WordFault {
-    std::optional<unsigned> force_ssm;  // SSM code to send instead of the normal one
-    bool corrupt_parity = false;
-    bool drop = false;
-};
-
-class MeasurementSink {
-public:
-    virtual void on_measurement(std::size_t parameter, const Measurement& m) = 0;
-
-protected:
-    ~MeasurementSink() = default;
-};
-
-class A429Port final : private a429::WordSink {
+class A429Port final : public BusPort, private a429::WordSink {
 public:
     // With open_devices false nothing is opened (hilgate check): bindings are still resolved and checked.
-    A429Port(const config::BusConfig& bus, bool open_devices);
-    ~A429Port();
+    A429Port(const config::BusConfig& bus, std::uint16_t index, bool open_devices);
+    ~A429Port() override;
 
-    // Bindings name label (octal text), equipment, and sdi / channel. Errors are ConfigError at the binding.
-    void bind_input(std::size_t parameter, const config::Binding& b);
-    void bind_output(std::size_t parameter, const config::Binding& b);
-    // Interval limits of a parameter's input label, in seconds (0 when the label database gives none).
-    std::pair<double, double> input_intervals(std::size_t parameter) const;
+    // Bindings name label (octal text), equipment, and sdi / channel. The intervals are the label's limits.
+    Intervals bind_input(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b) override;
+    void bind_output(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b) override;
+    void attach(EventLoop& loop, PortHost& host) override;
+    void publish(std::size_t parameter, const Decision& d, validate::Health health) override;
+    // Emulation: transmit `value_si` for `parameter` as its input label, with bus faults.
+    void emulate(std::size_t parameter, double t_s, double value_si, const WordFault& fault) override;
+    // Emulated words written to the virtual bus and not yet decoded back (in the pty's buffers).
+    std::uint64_t in_flight() const override {
+        return counters_.emulated_out - std::min(counters_.emulated_out, counters_.words_in);
+    }
+    std::string describe() const override;  // "cobs on /tmp/hilgate/a429-in (virtual)"
+    void counters(std::vector<NamedCounter>& out) const override;
 
-    int read_fd() const;
-    void on_readable(double t_s, MeasurementSink& sink);
+    void on_readable();
     int readback_fd() const;  // -1 without readback
     void on_readback();
     const ReadbackCounters& readback() const { return readback_counters_; }
-    void publish(std::size_t parameter, const Decision& d);
-    // Emulation: transmit `value_si` for `parameter` as its input label, with bus faults.
-    void emulate(std::size_t parameter, double t_s, double value_si, const WordFault& fault);
-    bool emulated() const { return bus_->emulate; }
-    // Emulated words written to the virtual bus and not yet decoded back (in the pty's buffers).
-    std::uint64_t in_flight() const { return counters_.emulated_out - std::min(counters_.emulated_out, counters_.words_in); }
-
-    const config::BusConfig& config() const { return *bus_; }
     const A429Counters& counters() const { return counters_; }
     const a429::FramerCounters& framer_counters() const { return reader_framer_->counters(); }
-    std::string describe() const;  // "cobs on /tmp/hilgate/a429-in (pty /dev/pts/5)"
 
 private:
     struct Bound {
@@ -94,8 +78,8 @@ private:
     bool transmit(serial::ByteStream& stream, const Bound& out, double value_si, unsigned ssm, bool corrupt,
                   std::optional<double> t_s = std::nullopt);
     double capture_time(const a429::ReceivedWord& w) const;
+    void record(std::uint32_t word, std::uint8_t channel, FrameDirection direction, double t_s);
 
-    const config::BusConfig* bus_;
     a429::LabelDb db_;
     std::unique_ptr<serial::ByteStream> port_;      // the bridge's end
     std::unique_ptr<serial::ByteStream> far_end_;   // the emulated converter's end (emulated buses only)
@@ -109,9 +93,8 @@ private:
     std::vector<std::vector<Bound>> outputs_by_parameter_;
     std::vector<std::optional<Bound>> input_by_parameter_;
     A429Counters counters_;
-    // set for the duration of on_readable
-    MeasurementSink* sink_ = nullptr;
-    double now_s_ = 0;
+    PortHost* host_ = nullptr;
+    double now_s_ = 0;  // set for the duration of on_readable
 };
 
 // The SSM code whose meaning is `m` in this label's table (normal data -> "normal", or the BCD sign).

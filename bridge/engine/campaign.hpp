@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "bridge/engine/a429_port.hpp"
+#include "bridge/engine/bus_port.hpp"
 #include "bridge/config/model_config.hpp"
 #include "models/faults/activation.hpp"
 
@@ -27,6 +27,8 @@ public:
     virtual std::optional<double> apply(std::string_view target, double t_s, double value) = 0;
     virtual WordFault word_fault(std::string_view target, double t_s) = 0;
     virtual std::vector<FaultWindow> windows() const = 0;
+    // Changes whenever windows() would: a fault injected or cleared, a trigger fired (cache windows() on it).
+    virtual std::uint64_t revision() const = 0;
     // Named values for condition triggers ("truth.height_m", "<sensor>.<output>").
     virtual void set_lookup(models::ValueLookup lookup) = 0;
     // Run-time control (hilgate ctl): faults parsed with the same rules as [[fault]], and their removal.

@@ -40,17 +40,13 @@ Json status_json(const Engine& e) {
                           {"substituted", c.substituted()}});
     }
     Json buses = Json::array();
-    for (const auto& p : e.a429_ports()) {
-        const auto& c = p->counters();
-        const auto& f = p->framer_counters();
-        buses.push_back({{"name", p->config().name},
-                         {"words_in", c.words_in},
-                         {"words_out", c.words_out},
-                         {"emulated", c.emulated_out},
-                         {"framing_errors", f.framing_errors},
-                         {"parity_errors", f.parity_errors},
-                         {"unknown_labels", c.unknown_labels},
-                         {"dropped", c.write_drops}});
+    std::vector<NamedCounter> counters;
+    for (const auto& p : e.ports()) {
+        counters.clear();
+        p->counters(counters);
+        Json bus{{"name", p->config().name}, {"kind", config::to_string(p->config().kind)}};
+        for (const auto& c : counters) bus[std::string(c.name)] = c.value;
+        buses.push_back(std::move(bus));
     }
     return Json{{"ok", true}, {"t_s", e.now_s()}, {"parameters", params}, {"buses", buses}};
 }

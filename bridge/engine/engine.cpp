@@ -6,7 +6,9 @@
 #include <sys/epoll.h>
 
 #include "bridge/config/toml_reader.hpp"
+#include "bridge/engine/can_port.hpp"
 #include "bridge/engine/control.hpp"
+#include "bridge/engine/modbus_client_port.hpp"
 #include "bridge/engine/model_setup.hpp"
 
 namespace hilgate::engine {
@@ -53,24 +55,7 @@ Engine::Engine(const config::BridgeConfig& config, RunOptions options)
     links_.resize(n);
     history_.resize(n);
     publishers_.resize(n);
-    modbus_publishers_.resize(n);
-    for (const auto& bus : config.buses) {
-        if (bus.kind == config::BusKind::a429) a429_.push_back(std::make_unique<A429Port>(bus, options.open_devices));
-        else if (bus.kind == config::BusKind::modbus_server)
-            modbus_.push_back(std::make_unique<ModbusServerPort>(bus, options.open_devices));
-        else throw ConfigError(bus.file, bus.line, "bus kind '" + std::string(config::to_string(bus.kind)) +
-                                                       "' is not supported by the bridge yet");
-    }
-    const auto modbus_of = [this](const config::Binding& b) -> ModbusServerPort* {
-        for (auto& m : modbus_)
-            if (m->config().name == b.bus) return m.get();
-        return nullptr;
-    };
-    const auto port_of = [this](const config::Binding& b) -> A429Port* {
-        for (auto& p : a429_)
-            if (p->config().name == b.bus) return p.get();
-        throw ConfigError(b.file, b.line, "no bus named '" + b.bus + "'");
-    };
+    open_ports(options.open_devices);
     channels_.reserve(n);
     for (std::size_t i = 0; i < n; ++i) {
         const auto& p = config.parameters[i];
@@ -79,31 +64,58 @@ Engine::Engine(const config::BridgeConfig& config, RunOptions options)
             if (!model) throw ConfigError(p.file, p.model_line, "no sensor output '" + p.model + "' (" + models_.known_outputs() + ")");
             links_[i] = {model, output};
         }
-        std::pair<double, double> intervals{0, 0};
+        Intervals intervals;
         if (p.source) {
-            A429Port* port = port_of(*p.source);
-            port->bind_input(i, *p.source);
-            intervals = port->input_intervals(i);
-            if (port->emulated()) {
+            BusPort& port = port_of(*p.source);
+            intervals = port.bind_input(i, p, *p.source);
+            if (intervals.wall_clock) intervals.min_s *= speed_, intervals.max_s *= speed_;
+            if (port.emulated()) {
                 if (!links_[i].model)
                     throw ConfigError(p.file, p.line, "parameter '" + p.name + "' is on an emulated bus: it needs a model");
-                const double period = intervals.second > 0 ? 0.5 * (intervals.first + intervals.second) : 0.05;
-                emulated_.push_back({i, port, period, period * static_cast<double>(i % 7) / 7.0});
+                const double period = intervals.emulate_every_tick ? 0.0
+                                      : intervals.max_s > 0    ? 0.5 * (intervals.min_s + intervals.max_s)
+                                                               : 0.05;
+                emulated_.push_back({i, &port, period, period * static_cast<double>(i % 7) / 7.0});
             }
         }
         for (const auto& b : p.publish) {
-            if (ModbusServerPort* server = modbus_of(b)) {
-                server->bind_output(i, p.name, b);
-                modbus_publishers_[i].push_back(server);
-                continue;
-            }
-            A429Port* port = port_of(b);
-            port->bind_output(i, b);
-            publishers_[i].push_back(port);
+            BusPort& port = port_of(b);
+            port.bind_output(i, p, b);
+            publishers_[i].push_back(&port);
         }
-        channels_.emplace_back(p, intervals.first, intervals.second, config.bench.latency_allowance_ms * 1e-3 * speed_);
+        channels_.emplace_back(p, intervals.min_s, intervals.max_s, config.bench.latency_allowance_ms * 1e-3 * speed_);
     }
-    for (auto& m : modbus_) m->start();
+    for (auto& port : ports_) port->start();
+}
+
+void Engine::open_ports(bool open_devices) {
+    for (const auto& bus : config_->buses) {
+        const auto index = static_cast<std::uint16_t>(ports_.size());
+        switch (bus.kind) {
+            case config::BusKind::a429: {
+                auto port = std::make_unique<A429Port>(bus, index, open_devices);
+                a429_.push_back(port.get());
+                ports_.push_back(std::move(port));
+                break;
+            }
+            case config::BusKind::modbus_server: {
+                auto port = std::make_unique<ModbusServerPort>(bus, index, open_devices);
+                modbus_.push_back(port.get());
+                ports_.push_back(std::move(port));
+                break;
+            }
+            case config::BusKind::can: ports_.push_back(std::make_unique<CanPort>(bus, index, open_devices)); break;
+            case config::BusKind::modbus_client:
+                ports_.push_back(std::make_unique<ModbusClientPort>(bus, index, open_devices));
+                break;
+        }
+    }
+}
+
+BusPort& Engine::port_of(const config::Binding& b) const {
+    for (const auto& p : ports_)
+        if (p->config().name == b.bus) return *p;
+    throw ConfigError(b.file, b.line, "no bus named '" + b.bus + "'");
 }
 
 Engine::~Engine() { control_.reset(); }
@@ -144,8 +156,16 @@ void Engine::report_events() {
         for (auto* o : observers_) o->on_health(events_[events_reported_]);
 }
 
+void Engine::on_frame(const FrameRecord& f) {
+    for (auto* o : observers_) o->on_frame(f);
+}
+
 void Engine::report_faults() {
-    const auto windows = campaign_->windows();
+    if (campaign_->revision() != windows_revision_) {  // off the tick path: only when the campaign changed
+        windows_ = campaign_->windows();
+        windows_revision_ = campaign_->revision();
+    }
+    const auto& windows = windows_;
     fault_active_.resize(windows.size(), false);
     for (std::size_t i = 0; i < windows.size(); ++i) {
         const bool active = now_s_ >= windows[i].start_s && now_s_ < windows[i].end_s;
@@ -156,9 +176,8 @@ void Engine::report_faults() {
 }
 
 void Engine::publish(std::size_t parameter, const Decision& d) {
-    for (A429Port* port : publishers_[parameter]) port->publish(parameter, d);
-    for (ModbusServerPort* server : modbus_publishers_[parameter])
-        server->publish(parameter, d, channels_[parameter].validator().health());
+    const auto health = channels_[parameter].validator().health();
+    for (BusPort* port : publishers_[parameter]) port->publish(parameter, d, health);
 }
 
 void Engine::step_models(double t_s) {
@@ -171,9 +190,23 @@ void Engine::step_models(double t_s) {
 }
 
 bool Engine::emulated_words_in_flight() const {
-    for (const auto& port : a429_)
+    for (const auto& port : ports_)
         if (port->emulated() && port->in_flight() > 0) return true;
     return false;
+}
+
+void Engine::emulate_sensors() {
+    for (auto& e : emulated_) {
+        if (e.next_s > now_s_) continue;
+        e.next_s += e.period_s;
+        if (e.next_s < now_s_) e.next_s = now_s_ + e.period_s;  // fell behind: skip, never burst
+        const auto& key = config_->parameters[e.parameter].model;
+        const ModelLink& link = links_[e.parameter];
+        if (!link.model->available(link.output)) continue;
+        const auto value = campaign_->apply(key, now_s_, link.model->realisation(link.output));
+        if (!value) continue;  // dropout
+        e.port->emulate(e.parameter, now_s_, *value, campaign_->word_fault(key, now_s_));
+    }
 }
 
 void Engine::model_tick(std::uint64_t expirations) {
@@ -189,17 +222,7 @@ void Engine::model_tick(std::uint64_t expirations) {
     for (std::uint64_t i = 0; i < steps; ++i) step_models(models_t_s_ + model_dt_s_);
     now_s_ = models_t_s_;
     tick_ns_ = monotonic_ns();
-    for (auto& e : emulated_) {
-        if (e.next_s > now_s_) continue;
-        e.next_s += e.period_s;
-        if (e.next_s < now_s_) e.next_s = now_s_ + e.period_s;  // fell behind: skip, never burst
-        const auto& key = config_->parameters[e.parameter].model;
-        const ModelLink& link = links_[e.parameter];
-        if (!link.model->available(link.output)) continue;
-        const auto value = campaign_->apply(key, now_s_, link.model->realisation(link.output));
-        if (!value) continue;  // dropout
-        e.port->emulate(e.parameter, now_s_, *value, campaign_->word_fault(key, now_s_));
-    }
+    emulate_sensors();
     for (std::size_t i = 0; i < channels_.size(); ++i)
         if (auto d = channels_[i].on_tick(now_s_, reference(i, now_s_), events_, i)) publish(i, *d);
     if (!observers_.empty()) {
@@ -211,11 +234,7 @@ void Engine::model_tick(std::uint64_t expirations) {
 
 void Engine::run() {
     loop_.stop_on_signals();
-    for (auto& port : a429_) {
-        A429Port* p = port.get();
-        loop_.add(p->read_fd(), EPOLLIN, [this, p](std::uint32_t) { p->on_readable(clock_s(), *this); });
-        if (p->readback_fd() >= 0) loop_.add(p->readback_fd(), EPOLLIN, [p](std::uint32_t) { p->on_readback(); });
-    }
+    for (auto& port : ports_) port->attach(loop_, *this);
     if (!config_->bench.control_socket.empty())
         control_ = std::make_unique<ControlServer>(config_->bench.control_socket, *this, loop_);
     tick_ns_ = monotonic_ns();

@@ -9,6 +9,7 @@
 
 #include "bridge/config/bridge_config.hpp"
 #include "bridge/engine/a429_port.hpp"
+#include "bridge/engine/bus_port.hpp"
 #include "bridge/engine/campaign.hpp"
 #include "bridge/engine/channel.hpp"
 #include "bridge/engine/event_loop.hpp"
@@ -32,7 +33,7 @@ struct ModelLink {
     std::size_t output = 0;
 };
 
-class Engine final : private MeasurementSink {
+class Engine final : private PortHost {
 public:
     Engine(const config::BridgeConfig& config, RunOptions options);
     ~Engine();
@@ -48,8 +49,10 @@ public:
     const config::BridgeConfig& config() const { return *config_; }
     const std::vector<Channel>& channels() const { return channels_; }
     const std::vector<HealthEvent>& events() const { return events_; }
-    const std::vector<std::unique_ptr<A429Port>>& a429_ports() const { return a429_; }
-    const std::vector<std::unique_ptr<ModbusServerPort>>& modbus_servers() const { return modbus_; }
+    // Every bus, in configuration order (BusPort::index()); the typed views are for kind-specific reports.
+    const std::vector<std::unique_ptr<BusPort>>& ports() const { return ports_; }
+    const std::vector<A429Port*>& a429_ports() const { return a429_; }
+    const std::vector<ModbusServerPort*>& modbus_servers() const { return modbus_; }
     const Campaign& campaign() const { return *campaign_; }
     Campaign& campaign_for_control() { return *campaign_; }
     bool interrupted() const { return loop_.stopped_by_signal(); }
@@ -60,11 +63,19 @@ public:
 private:
     struct Emulated {
         std::size_t parameter;
-        A429Port* port;
-        double period_s;
+        BusPort* port;
+        double period_s;  // 0: every model tick
         double next_s;
     };
+    // PortHost
+    double clock_s() const override;
+    double speed() const override { return speed_; }
     void on_measurement(std::size_t parameter, const Measurement& m) override;
+    bool wants_frames() const override { return !observers_.empty(); }
+    void on_frame(const FrameRecord& f) override;
+
+    void open_ports(bool open_devices);
+    BusPort& port_of(const config::Binding& b) const;
     ReferenceValue model_reference(std::size_t parameter) const;  // now, from the model
     ReferenceValue reference(std::size_t parameter, double t_s) const;  // at a capture time, from the history
     void publish(std::size_t parameter, const Decision& d);
@@ -73,7 +84,7 @@ private:
     void model_tick(std::uint64_t expirations);
     bool emulated_words_in_flight() const;
     void step_models(double t_s);
-    double clock_s() const;
+    void emulate_sensors();
 
     const config::BridgeConfig* config_;
     RunOptions options_;
@@ -83,10 +94,10 @@ private:
     std::vector<Channel> channels_;
     std::vector<ModelLink> links_;
     std::vector<ReferenceHistory> history_;
-    std::vector<std::unique_ptr<A429Port>> a429_;
-    std::vector<std::vector<A429Port*>> publishers_;  // per parameter
-    std::vector<std::unique_ptr<ModbusServerPort>> modbus_;
-    std::vector<std::vector<ModbusServerPort*>> modbus_publishers_;  // per parameter
+    std::vector<std::unique_ptr<BusPort>> ports_;
+    std::vector<A429Port*> a429_;
+    std::vector<ModbusServerPort*> modbus_;
+    std::vector<std::vector<BusPort*>> publishers_;  // per parameter
     std::vector<Emulated> emulated_;
     std::vector<HealthEvent> events_;
     double speed_ = 1, duration_s_ = 0, model_dt_s_ = 0.01, now_s_ = 0, models_t_s_ = 0;
@@ -97,6 +108,8 @@ private:
     std::unique_ptr<class ControlServer> control_;
     std::size_t events_reported_ = 0;
     std::vector<bool> fault_active_;
+    std::vector<FaultWindow> windows_;  // cached at campaign revision windows_revision_
+    std::uint64_t windows_revision_ = ~std::uint64_t{0};
 };
 
 }  // namespace hilgate::engine

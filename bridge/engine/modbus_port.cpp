@@ -1,12 +1,14 @@
 #include "bridge/engine/modbus_port.hpp"
 
 #include "bridge/config/toml_reader.hpp"
+#include "bridge/engine/modbus_binding.hpp"
 
 namespace hilgate::engine {
 
 using config::ConfigError;
 
-ModbusServerPort::ModbusServerPort(const config::BusConfig& bus, bool open_devices) : bus_(&bus), open_(open_devices) {
+ModbusServerPort::ModbusServerPort(const config::BusConfig& bus, std::uint16_t index, bool open_devices)
+    : BusPort(bus, index), open_(open_devices) {
     config::check_keys(bus.extra, {"bind", "port"}, "a modbus-server bus");
     bind_ = config::get<std::string>(bus.extra, "bind").value_or(bind_);
     port_ = static_cast<int>(config::get<std::int64_t>(bus.extra, "port").value_or(port_));
@@ -17,31 +19,12 @@ ModbusServerPort::~ModbusServerPort() {
     if (server_) server_->stop();
 }
 
-void ModbusServerPort::bind_output(std::size_t parameter, const std::string& name, const config::Binding& b) {
+void ModbusServerPort::bind_output(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b) {
+    const std::string& name = p.name;
     config::check_keys(b.spec, {"address", "table", "type", "order", "scale", "offset", "unit", "health_address"},
                        "a publish binding on a modbus-server bus");
-    const auto fail = [&](const std::string& m) -> void { throw ConfigError(b.file, b.line, m); };
-    modbus::MapEntry e;
-    e.name = name;
-    const auto address = config::get<std::int64_t>(b.spec, "address");
-    if (!address || *address < 0 || *address > 65535) fail("a modbus publish binding needs address = 0..65535");
-    e.address = static_cast<std::uint16_t>(*address);
-    const auto table = modbus::parse_table(config::get<std::string>(b.spec, "table").value_or("holding"));
-    if (!table || (*table != modbus::Table::holding && *table != modbus::Table::input))
-        fail("table is holding or input for a republished value");
-    e.table = *table;
-    const auto type = modbus::parse_value_type(config::get<std::string>(b.spec, "type").value_or("f32"));
-    if (!type) fail("type is one of u16, i16, u32, i32, f32, u64, i64, f64");
-    e.type = *type;
-    const auto order = modbus::parse_word_order(config::get<std::string>(b.spec, "order").value_or("ABCD"));
-    if (!order) fail("order is ABCD, CDAB, BADC or DCBA");
-    e.order = *order;
-    e.scale = config::get<double>(b.spec, "scale").value_or(1.0);
-    e.offset = config::get<double>(b.spec, "offset").value_or(0.0);
-    e.unit = config::get<std::string>(b.spec, "unit").value_or("");
-    const auto unit = e.unit.empty() ? std::optional<units::Conversion>(units::Conversion{}) : units::to_si(e.unit);
-    if (!unit) fail("unit '" + e.unit + "' has no SI conversion");
-    Out out{parameter, static_cast<std::uint32_t>(map_.size()), std::nullopt, *unit};
+    auto [e, unit] = register_binding(b, name, {modbus::Table::holding, modbus::Table::input});
+    Out out{parameter, static_cast<std::uint32_t>(map_.size()), std::nullopt, unit};
     map_.push_back(e);
     if (auto health = config::get<std::int64_t>(b.spec, "health_address")) {
         modbus::MapEntry h;
@@ -64,7 +47,7 @@ void ModbusServerPort::start() {
     settings.bind = bind_;
     settings.port = port_;
     if (auto started = server_->start_tcp(settings); !started)
-        throw ConfigError(bus_->file, bus_->line, "bus '" + bus_->name + "': " + started.error());
+        throw ConfigError(config().file, config().line, "bus '" + config().name + "': " + started.error());
 }
 
 void ModbusServerPort::publish(std::size_t parameter, const Decision& d, validate::Health health) {
@@ -79,6 +62,16 @@ void ModbusServerPort::publish(std::size_t parameter, const Decision& d, validat
 
 modbus::ServerCounters ModbusServerPort::server_counters() const {
     return server_ ? server_->counters() : modbus::ServerCounters{};
+}
+
+void ModbusServerPort::counters(std::vector<NamedCounter>& out) const {
+    const auto c = server_counters();
+    out.insert(out.end(), {{"values_set", counters_.values_set},
+                           {"set_errors", counters_.set_errors},
+                           {"requests", c.requests},
+                           {"exceptions", c.exceptions},
+                           {"bad_frames", c.bad_frames},
+                           {"clients_now", c.clients_now}});
 }
 
 std::string ModbusServerPort::describe() const {

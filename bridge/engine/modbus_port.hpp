@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "bridge/config/bridge_config.hpp"
+#include "bridge/engine/bus_port.hpp"
 #include "bridge/engine/channel.hpp"
 #include "drivers/libmodbus/server.hpp"
 #include "drivers/units.hpp"
@@ -19,21 +20,22 @@ struct ModbusPortCounters {
     std::uint64_t set_errors = 0;  // values the register type cannot hold (counted, not sent)
 };
 
-class ModbusServerPort {
+class ModbusServerPort final : public BusPort {
 public:
-    ModbusServerPort(const config::BusConfig& bus, bool open_devices);
-    ~ModbusServerPort();
+    ModbusServerPort(const config::BusConfig& bus, std::uint16_t index, bool open_devices);
+    ~ModbusServerPort() override;
 
     // Binding keys: address, table (holding|input), type (f32, u16, i32, ...), order (ABCD, CDAB, BADC, DCBA),
     // scale, offset, unit (the register's unit; SI when absent), health_address (u16: 0 OK, 1 SUSPECT, 2 FAILED).
-    void bind_output(std::size_t parameter, const std::string& name, const config::Binding& b);
-    void start();  // after every binding: build the map, listen
-    void publish(std::size_t parameter, const Decision& d, validate::Health health);
+    void bind_output(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b) override;
+    void start() override;  // after every binding: build the map, listen
+    void attach(EventLoop&, PortHost&) override {}  // the server runs its own thread
+    void publish(std::size_t parameter, const Decision& d, validate::Health health) override;
+    std::string describe() const override;
+    void counters(std::vector<NamedCounter>& out) const override;
 
-    const config::BusConfig& config() const { return *bus_; }
     const ModbusPortCounters& counters() const { return counters_; }
     modbus::ServerCounters server_counters() const;
-    std::string describe() const;
 
 private:
     struct Out {
@@ -42,7 +44,6 @@ private:
         std::optional<std::uint32_t> health_entry;
         units::Conversion unit;
     };
-    const config::BusConfig* bus_;
     bool open_;
     std::vector<modbus::MapEntry> map_;
     std::vector<Out> outputs_;

@@ -17,9 +17,14 @@ public:
         rng_ = models::Rng(run_seed ^ 0xB5F4u);
     }
 
-    void inject(const config::ModelConfig& faults) override { add(faults, true); }
+    void inject(const config::ModelConfig& faults) override {
+        add(faults, true);
+        ++revision_;
+    }
+    std::uint64_t revision() const override { return revision_; }
 
     std::size_t clear_injected(double t_s) override {
+        ++revision_;
         for (auto w : windows_of_injected()) {
             if (w.start_s > t_s) continue;  // never started: nothing happened
             w.end_s = std::min(w.end_s, t_s);
@@ -46,7 +51,11 @@ public:
     std::optional<double> apply(std::string_view target, double t_s, double value) override {
         Target* t = find(target);
         if (!t) return value;
-        for (auto& f : t->faults) f.evaluate_trigger(t_s, lookup_);
+        for (auto& f : t->faults) {
+            const bool was = f.activation().triggered();
+            f.evaluate_trigger(t_s, lookup_);
+            revision_ += was != f.activation().triggered();
+        }
         return models::apply_faults(t->faults, t_s, value, t->rng);
     }
 
@@ -54,7 +63,9 @@ public:
         WordFault out;
         for (auto& b : bus_faults_) {
             if (b.fault.target != target) continue;
+            const bool was = b.fault.activation.triggered();
             b.fault.activation.evaluate(t_s, lookup_);
+            revision_ += was != b.fault.activation.triggered();
             if (!b.fault.activation.active(t_s)) continue;
             std::visit(
                 [&](const auto& kind) {
@@ -131,6 +142,7 @@ private:
         }
     }
     std::uint64_t run_seed_;
+    std::uint64_t revision_ = 0;
     std::vector<bool> bus_injected_;
     std::vector<FaultWindow> cleared_;
     Target* find(std::string_view name) {

@@ -34,26 +34,16 @@ std::string status_table(const Engine& e) {
                            v.filtered_ratio(), v.counters().samples, colour(v.health()), validate::to_string(v.health()),
                            why);
     }
-    out += fmt::format("\n{:<16} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8}\n", "bus", "words in", "words out",
-                       "emulated", "framing", "parity", "unknown", "dropped", "range");
-    for (const auto& p : e.a429_ports()) {
-        const auto& c = p->counters();
-        const auto& f = p->framer_counters();
-        out += fmt::format("{:<16} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8}\n", p->config().name, c.words_in,
-                           c.words_out, c.emulated_out, f.framing_errors, f.parity_errors, c.unknown_labels,
-                           c.write_drops, c.out_of_range);
-    }
-    for (const auto& m : e.modbus_servers()) {
-        const auto c = m->server_counters();
-        out += fmt::format("{:<16} Modbus: {} values set, {} errors; {} requests, {} exceptions, {} clients now, {} bad frames\n",
-                           m->config().name, m->counters().values_set, m->counters().set_errors, c.requests,
-                           c.exceptions, c.clients_now, c.bad_frames);
-    }
-    for (const auto& p : e.a429_ports()) {
-        if (p->readback_fd() < 0) continue;
-        const auto& r = p->readback();
-        out += fmt::format("{:<16} system-under-test view: {} words, {} normal, {} flagged NCD/FW/test, {} parity, {} framing\n",
-                           p->config().name, r.words, r.normal, r.flagged, r.parity_errors, r.framing_errors);
+    out += "\n";
+    std::vector<NamedCounter> counters;
+    for (const auto& p : e.ports()) {
+        counters.clear();
+        p->counters(counters);
+        out += fmt::format("{:<14} {:<14}", p->config().name, config::to_string(p->config().kind));
+        // The first two counters always (the traffic); the rest only when they count something.
+        for (std::size_t i = 0; i < counters.size(); ++i)
+            if (i < 2 || counters[i].value != 0) out += fmt::format(" {} {}", counters[i].name, counters[i].value);
+        out += "\n";
     }
     return out;
 }
@@ -67,9 +57,15 @@ std::string status_line(const Engine& e) {
             case validate::Health::failed: ++failed; break;
         }
     }
+    // Traffic: the first two counters of every bus are what it received and sent.
     std::uint64_t in = 0, out = 0;
-    for (const auto& p : e.a429_ports()) in += p->counters().words_in, out += p->counters().words_out;
-    return fmt::format("t={:7.1f}s  parameters OK {} SUSPECT {} FAILED {}  words in {} out {}", e.now_s(), ok, suspect,
+    std::vector<NamedCounter> counters;
+    for (const auto& p : e.ports()) {
+        counters.clear();
+        p->counters(counters);
+        if (counters.size() >= 2) in += counters[0].value, out += counters[1].value;
+    }
+    return fmt::format("t={:7.1f}s  parameters OK {} SUSPECT {} FAILED {}  frames in {} out {}", e.now_s(), ok, suspect,
                        failed, in, out);
 }
 

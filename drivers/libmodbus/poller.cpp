@@ -41,18 +41,14 @@ tl::expected<std::uint32_t, std::string> ModbusPoller::add_device(DeviceSettings
 void ModbusPoller::start() {
     if (started_) return;
     started_ = true;
-    for (auto& w : workers_) w->start();
+    for (auto& w : workers_) {
+        queues_.push_back(&w->results());
+        w->start();
+    }
 }
 
 void ModbusPoller::stop() {
     for (auto& w : workers_) w->stop();
-}
-
-std::vector<SpscQueue<PollResult>*> ModbusPoller::queues() {
-    std::vector<SpscQueue<PollResult>*> out;
-    out.reserve(workers_.size());
-    for (auto& w : workers_) out.push_back(&w->results());
-    return out;
 }
 
 tl::expected<void, std::string> ModbusPoller::write(std::uint32_t device, std::string_view name,

@@ -85,7 +85,7 @@ class ModbusPoller {
         std::uint64_t ignored;
         [[maybe_unused]] auto n = ::read(event_fd_, &ignored, sizeof ignored);
         std::size_t count = 0;
-        for (auto* queue : queues())
+        for (auto* queue : queues_)
             while (auto r = queue->pop()) {
                 on_result(*r);
                 ++count;
@@ -102,7 +102,7 @@ class ModbusPoller {
     std::size_t device_count() const;
 
   private:
-    std::vector<SpscQueue<PollResult>*> queues();
+    std::vector<SpscQueue<PollResult>*> queues_;  // one per link worker, filled by start(): drain() allocates nothing
 
     std::size_t queue_capacity_;
     int event_fd_ = -1;

@@ -10,9 +10,18 @@ fail() { cat "$out"; echo "FAIL: $*" >&2; exit 1; }
 grep -q "VERDICT: PASS" "$out" || fail "no PASS verdict"
 [ "$(grep -c '^  DETECTED' "$out")" -ge 5 ] || fail "fewer than 5 faults detected"
 grep -q "False alarms (FAILED with no fault): 0" "$out" || fail "false alarms"
-grep -Eq "system-under-test view: [1-9][0-9]* words, [1-9][0-9]* normal, [1-9][0-9]* flagged" "$out" || fail "readback"
-grep -Eq "^sut-429 +0 +[1-9]" "$out" || fail "nothing republished"
-# every bus counter of lost data is zero on the input buses
-awk '$1 ~ /^(adc|nav)-429$/ && ($5 != 0 || $6 != 0 || $7 != 0 || $8 != 0) { bad = 1 } END { exit bad }' "$out" ||
-    fail "framing/parity/unknown/dropped counters are not zero"
+# the final status table: one line per bus, counters that are zero left out (but the first two)
+bus() { grep -E "^$1 " "$out" | tail -1; }
+for b in sut-429 sut-can; do
+    bus $b | grep -Eq "readback_normal [1-9][0-9]* readback_flagged [1-9]" || fail "$b: readback shows no flagged frames"
+done
+bus sut-429 | grep -Eq "words_out [1-9]" || fail "nothing republished on ARINC-429"
+bus sut-can | grep -Eq "frames_out [1-9]" || fail "nothing republished on CAN"
+bus air-data-test-set | grep -Eq "values_in [1-9]" || fail "the Modbus stimulus device was not polled"
+# every counter of lost or malformed data is zero on the input buses
+for b in adc-429 nav-429 ins-can air-data-test-set; do
+    if bus $b | grep -Eq "(framing|parity|garbage|overruns|unknown|bad_values|write_drops|read_errors|decode_errors|lost|repeated|failed_polls|timeouts|queue_dropped|kernel_rx_dropped)"; then
+        fail "$b: lost or malformed data counted"
+    fi
+done
 echo "demo: PASS with every fault detected"

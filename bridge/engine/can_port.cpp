@@ -1,0 +1,308 @@
+#include "bridge/engine/can_port.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <sys/epoll.h>
+
+#include "bridge/config/toml_reader.hpp"
+#include "bridge/record/frames.hpp"
+#include "drivers/can/loopback.hpp"
+#include "drivers/socketcan/socketcan_bus.hpp"
+
+namespace hilgate::engine {
+
+using config::ConfigError;
+
+namespace {
+
+std::optional<canas::DataType> parse_type(std::string_view text) {
+    for (std::uint8_t t = 0; t < 32; ++t) {
+        const auto layout = canas::layout_of(t);
+        if (!layout || layout->count != 1) continue;
+        if (layout->kind != canas::TypeLayout::Kind::real && layout->kind != canas::TypeLayout::Kind::signed_int &&
+            layout->kind != canas::TypeLayout::Kind::unsigned_int)
+            continue;
+        if (layout->name == text) return static_cast<canas::DataType>(t);
+    }
+    return std::nullopt;
+}
+
+std::string describe_error(const can::CanError& e) {
+    std::string out(can::to_string(e.code));
+    if (e.os_errno) out += std::string(" (") + std::strerror(e.os_errno) + ")";
+    return out;
+}
+
+}  // namespace
+
+CanPort::CanPort(const config::BusConfig& bus, std::uint16_t index, bool open_devices)
+    : BusPort(bus, index), open_(open_devices) {
+    config::check_keys(bus.extra, {"interface", "fallback", "node_id", "receive_buffer_bytes"}, "a can bus");
+    interface_ = config::get<std::string>(bus.extra, "interface").value_or("");
+    if (interface_.empty()) throw ConfigError(bus.file, bus.line, "a can bus needs interface = \"can0\" (or a vcan)");
+    const auto fallback = config::get<std::string>(bus.extra, "fallback").value_or("none");
+    if (fallback != "none" && fallback != "loopback")
+        throw ConfigError(bus.file, bus.line, "fallback is none or loopback");
+    allow_loopback_ = fallback == "loopback";
+    const auto node = config::get<std::int64_t>(bus.extra, "node_id").value_or(1);
+    if (node < 1 || node > 255) throw ConfigError(bus.file, bus.line, "node_id is 1..255");
+    node_id_ = static_cast<std::uint8_t>(node);
+    receive_buffer_bytes_ = static_cast<int>(config::get<std::int64_t>(bus.extra, "receive_buffer_bytes").value_or(0));
+    if (!open_devices) return;
+    loopback_ = allow_loopback_ && !can::kernel_has_can();
+    bus_ = open_node(true);
+}
+
+CanPort::~CanPort() = default;
+
+std::unique_ptr<can::CanBus> CanPort::open_node(bool receive) {
+    const auto& bus = config();
+    if (!loopback_) {
+        can::SocketCanSettings s;
+        s.fd = false;  // CANaerospace is classic CAN
+        s.receive_buffer_bytes = receive_buffer_bytes_;
+        auto opened = can::SocketCanBus::open(interface_, s);
+        if (opened) {
+            if (!receive) (void)(*opened)->set_filters(std::span<const can::CanFilter>{});
+            return std::move(*opened);
+        }
+        if (!allow_loopback_ || bus_)
+            throw ConfigError(bus.file, bus.line, "bus '" + bus.name + "': " + interface_ + ": " +
+                                                      describe_error(opened.error()));
+        loopback_ = true;  // the interface is not there (no vcan, no permission): the in-process bus
+    }
+    auto opened = can::LoopbackBus::open("hilgate:" + interface_, {.queue_capacity = 4096});
+    if (!opened) throw ConfigError(bus.file, bus.line, "bus '" + bus.name + "': loopback: " + describe_error(opened.error()));
+    return std::move(*opened);
+}
+
+CanPort::Bound CanPort::resolve(std::size_t parameter, const config::Binding& b, std::string_view what) const {
+    const bool input = what.find("source") != std::string_view::npos;
+    if (input) config::check_keys(b.spec, {"id", "name", "type", "unit", "min_interval_ms", "max_interval_ms"}, what);
+    else config::check_keys(b.spec, {"id", "name", "type", "unit"}, what);
+    const canas::Parameter* standard = nullptr;
+    std::int64_t id = -1;
+    if (auto name = config::get<std::string>(b.spec, "name")) {
+        for (const auto& row : canas::standard_parameters())
+            if (row.name == *name) standard = &row;
+        if (!standard) throw ConfigError(b.file, b.line, "'" + *name + "' is not a CANaerospace standard parameter name");
+        id = standard->id;
+    }
+    if (auto explicit_id = config::get<std::int64_t>(b.spec, "id")) {
+        if (standard && *explicit_id != id) throw ConfigError(b.file, b.line, "id and name name different parameters");
+        id = *explicit_id;
+        standard = canas::find_parameter(static_cast<std::uint16_t>(id & 0x7FF));
+    }
+    if (id < 0 || id > 2047) throw ConfigError(b.file, b.line, std::string(what) + " needs id = 0..2047 (11-bit) or name");
+    const auto type_text = config::get<std::string>(b.spec, "type").value_or("FLOAT");
+    const auto type = parse_type(type_text);
+    if (!type) throw ConfigError(b.file, b.line, "type '" + type_text + "' is not a one-element numeric CANaerospace type (FLOAT, LONG, SHORT, ...)");
+    std::string unit_text = config::get<std::string>(b.spec, "unit").value_or(standard ? std::string(standard->unit) : "");
+    const auto unit = units::to_si(unit_text);
+    if (!unit) throw ConfigError(b.file, b.line, "unit '" + unit_text + "' has no SI conversion");
+    return {parameter, static_cast<std::uint16_t>(id), *type, *unit};
+}
+
+Intervals CanPort::bind_input(std::size_t parameter, const config::ParameterConfig&, const config::Binding& b) {
+    const Bound bound = resolve(parameter, b, "a source binding on a can bus");
+    if (input_of_id_[bound.id] != 0) throw ConfigError(b.file, b.line, "CAN id " + std::to_string(bound.id) + " is bound twice on this bus");
+    inputs_.push_back(bound);
+    input_of_id_[bound.id] = static_cast<std::int32_t>(inputs_.size());
+    if (input_by_parameter_.size() <= parameter) input_by_parameter_.resize(parameter + 1);
+    input_by_parameter_[parameter] = inputs_.size() - 1;
+    // CANaerospace defines no rates: the stream's expected interval is the binding's (0: not checked).
+    const double min_s = config::get<double>(b.spec, "min_interval_ms").value_or(0) * 1e-3;
+    const double max_s = config::get<double>(b.spec, "max_interval_ms").value_or(0) * 1e-3;
+    if (min_s < 0 || max_s < 0 || (max_s > 0 && min_s > max_s))
+        throw ConfigError(b.file, b.line, "min_interval_ms <= max_interval_ms, both >= 0");
+    return {min_s, max_s};
+}
+
+void CanPort::bind_output(std::size_t parameter, const config::ParameterConfig&, const config::Binding& b) {
+    if (outputs_by_parameter_.size() <= parameter) outputs_by_parameter_.resize(parameter + 1);
+    outputs_by_parameter_[parameter].push_back(resolve(parameter, b, "a publish binding on a can bus"));
+}
+
+void CanPort::start() {
+    if (!open_) return;
+    std::vector<can::CanFilter> filters;
+    for (const auto& in : inputs_) filters.push_back({in.id, can::kStandardIdMask, false});
+    // Nothing bound to read: accept nothing rather than everything (a filter no frame passes).
+    if (filters.empty()) filters.push_back({0x7FF, can::kStandardIdMask, true});
+    if (auto set = bus_->set_filters(filters); !set)
+        throw ConfigError(config().file, config().line, "bus '" + config().name + "': filters: " + describe_error(set.error()));
+    if (emulated()) far_end_ = open_node(false);
+    if (config().readback) readback_ = open_node(true);
+    if (loopback_)
+        std::cerr << "notice: bus '" << config().name << "': no SocketCAN interface " << interface_
+                  << " here, using the in-process loopback bus\n";
+}
+
+void CanPort::attach(EventLoop& loop, PortHost& host) {
+    host_ = &host;
+    if (bus_) loop.add(bus_->fd(), EPOLLIN, [this](std::uint32_t) { on_readable(); });
+    if (readback_) loop.add(readback_->fd(), EPOLLIN, [this](std::uint32_t) { on_readback(); });
+}
+
+void CanPort::record(const can::CanFrame& f, FrameDirection direction) {
+    if (!host_ || !host_->wants_frames()) return;
+    auto r = hilgate::record::frame_record_of(f, index(), direction, host_->clock_s());
+    if (!r.t_capture_ns) r.t_capture_ns = realtime_ns();
+    host_->on_frame(r);
+}
+
+void CanPort::on_readable() {
+    can::CanFrame f;
+    for (int i = 0; i < 256; ++i) {  // bounded: other devices get their turn
+        auto got = bus_->receive(f);
+        if (!got) {
+            ++counters_.receive_errors;
+            break;
+        }
+        if (!*got) break;
+        deliver(f);
+    }
+}
+
+void CanPort::deliver(const can::CanFrame& f) {
+    ++counters_.frames_in;
+    record(f, FrameDirection::in);
+    if (f.extended || f.error || f.id > 2047 || input_of_id_[f.id] == 0) {
+        ++counters_.unknown_ids;
+        return;
+    }
+    const Bound& b = inputs_[static_cast<std::size_t>(input_of_id_[f.id] - 1)];
+    const auto message = canas::parse(f);
+    if (!message) {
+        ++counters_.decode_errors;
+        return;
+    }
+    switch (checker_.check(b.id, message->message_code)) {
+        case canas::MessageCodeChecker::Verdict::lost: ++counters_.lost; break;
+        case canas::MessageCodeChecker::Verdict::repeated: ++counters_.repeated; break;
+        default: break;
+    }
+    Measurement m;
+    m.t_s = host_->clock_s();
+    if (emulated()) {
+        m.t_s = emulated_at_s_[b.id];  // what the emulated sensor sampled, as a converter's timestamp says
+    } else if (f.timestamp_ns) {  // the kernel's receive time, earlier than now by the queueing delay
+        const double age_s = std::max(0.0, static_cast<double>(realtime_ns() - f.timestamp_ns) * 1e-9);
+        m.t_s = std::max(0.0, m.t_s - age_s * host_->speed());
+    }
+    m.raw = (std::uint32_t{message->data[0]} << 24) | (std::uint32_t{message->data[1]} << 16) |
+            (std::uint32_t{message->data[2]} << 8) | message->data[3];
+    const auto type = static_cast<canas::DataType>(message->data_type);
+    if (type == canas::DataType::nodata || type == canas::DataType::error) {
+        m.status_valid = false;
+        m.failure_declared = type == canas::DataType::error;
+        m.value = std::nan("");
+        host_->on_measurement(b.parameter, m);
+        return;
+    }
+    const auto value = canas::value_of(*message);
+    if (!value || value->count != 1 || (value->type != canas::DataType::float_ && type != b.type)) {
+        ++counters_.decode_errors;
+        return;
+    }
+    m.value = b.unit.to_si(value->element[0]);
+    m.quantum = b.type == canas::DataType::float_ ? 0.0 : b.unit.scale;  // integers: one count
+    host_->on_measurement(b.parameter, m);
+}
+
+void CanPort::on_readback() {
+    can::CanFrame f;
+    for (int i = 0; i < 256; ++i) {
+        auto got = readback_->receive(f);
+        if (!got || !*got) break;
+        const auto message = canas::parse(f);
+        if (!message) continue;
+        ++counters_.readback_frames;
+        const auto type = static_cast<canas::DataType>(message->data_type);
+        ++((type == canas::DataType::nodata || type == canas::DataType::error) ? counters_.readback_flagged
+                                                                               : counters_.readback_normal);
+    }
+}
+
+bool CanPort::send(can::CanBus& bus, const Bound& b, double value_si, PublishStatus status, std::uint8_t node,
+                   std::uint8_t& message_code) {
+    tl::expected<canas::Message, canas::DecodeError> message = tl::unexpected(canas::DecodeError::bad_value);
+    if (status == PublishStatus::normal) {
+        const double element = b.unit.from_si(value_si);
+        message = canas::make_message(b.id, node, b.type, 0, message_code, std::span(&element, 1));
+        if (!message) {
+            ++counters_.out_of_range;
+            return false;
+        }
+    } else {
+        const bool failed = status == PublishStatus::failure_warning;
+        const double code = 0;  // ERROR carries an error code; 0: the value is not available
+        message = canas::make_message(b.id, node, failed ? canas::DataType::error : canas::DataType::nodata, 0,
+                                      message_code, failed ? std::span(&code, 1) : std::span<const double>{});
+        if (!message) return false;
+    }
+    const can::CanFrame f = canas::to_frame(*message);
+    if (!bus.send(f)) {
+        ++counters_.send_errors;
+        return false;
+    }
+    ++message_code;
+    if (&bus == bus_.get()) record(f, FrameDirection::out);
+    return true;
+}
+
+void CanPort::publish(std::size_t parameter, const Decision& d, validate::Health) {
+    if (!bus_ || parameter >= outputs_by_parameter_.size()) return;
+    for (const Bound& out : outputs_by_parameter_[parameter])
+        if (send(*bus_, out, d.value, d.status, node_id_, message_code_out_[out.id])) ++counters_.frames_out;
+}
+
+void CanPort::emulate(std::size_t parameter, double t_s, double value_si, const WordFault& fault) {
+    if (!far_end_ || parameter >= input_by_parameter_.size() || !input_by_parameter_[parameter] || fault.drop) return;
+    const Bound& in = inputs_[*input_by_parameter_[parameter]];
+    // An ARINC-style SSM fault maps onto CANaerospace's types: 00 failure warning -> ERROR, 01/10 -> NODATA.
+    PublishStatus status = PublishStatus::normal;
+    if (fault.force_ssm && *fault.force_ssm != 3)
+        status = *fault.force_ssm == 0 ? PublishStatus::failure_warning : PublishStatus::ncd;
+    std::uint8_t& code = message_code_emulated_[in.id];
+    emulated_at_s_[in.id] = t_s;
+    if (fault.corrupt_parity) ++code;  // a frame lost on the way: the receiver sees a gap in the sequence
+    if (send(*far_end_, in, value_si, status, static_cast<std::uint8_t>(node_id_ + 1), code)) ++counters_.emulated_out;
+}
+
+std::string CanPort::describe() const {
+    std::string out = "CANaerospace on " + interface_;
+    if (loopback_) out += " (in-process loopback: no SocketCAN here)";
+    if (emulated()) out += ", emulated sensors";
+    if (config().readback) out += ", readback";
+    return out;
+}
+
+void CanPort::counters(std::vector<NamedCounter>& out) const {
+    const auto& c = counters_;
+    out.insert(out.end(), {{"frames_in", c.frames_in},
+                           {"frames_out", c.frames_out},
+                           {"emulated_out", c.emulated_out},
+                           {"unknown_ids", c.unknown_ids},
+                           {"decode_errors", c.decode_errors},
+                           {"lost", c.lost},
+                           {"repeated", c.repeated},
+                           {"out_of_range", c.out_of_range},
+                           {"send_errors", c.send_errors},
+                           {"receive_errors", c.receive_errors}});
+    if (bus_) {
+        const auto& k = bus_->counters();
+        out.insert(out.end(), {{"kernel_rx_dropped", k.rx_dropped},
+                               {"tx_enobufs_retries", k.tx_enobufs_retries},
+                               {"tx_dropped", k.tx_dropped},
+                               {"error_frames", k.errors.error_frames},
+                               {"bus_off", k.errors.bus_off}});
+    }
+    if (config().readback)
+        out.insert(out.end(), {{"readback_frames", c.readback_frames},
+                               {"readback_normal", c.readback_normal},
+                               {"readback_flagged", c.readback_flagged}});
+}
+
+}  // namespace hilgate::engine

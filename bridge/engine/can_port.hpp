@@ -1,0 +1,97 @@
+#pragma once
+// A CAN bus as the bridge sees it (kind = "can"): CANaerospace frames in -> bound parameters, decisions ->
+// CANaerospace frames out. The transport is a SocketCAN interface, or the in-process loopback on machines
+// without CAN (`fallback = "loopback"`, with a one-line notice). On an emulated bus a second node on the same
+// bus plays the sensors; with readback a third node reads the republished frames as a system under test.
+//
+// Status on the bus: a value that is not usable goes out as NODATA (no computed data) or ERROR (failure
+// warning), the CANaerospace types for "no value" and "failed"; the receiving side maps them back.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "bridge/engine/bus_port.hpp"
+#include "drivers/can/bus.hpp"
+#include "drivers/can/canaerospace.hpp"
+#include "drivers/units.hpp"
+
+namespace hilgate::engine {
+
+struct CanPortCounters {
+    std::uint64_t frames_in = 0;
+    std::uint64_t unknown_ids = 0;    // frames whose id no parameter is bound to (filters keep these rare)
+    std::uint64_t decode_errors = 0;  // bound ids whose payload is not CANaerospace of a numeric type
+    std::uint64_t lost = 0, repeated = 0;  // message-code sequence errors on bound ids
+    std::uint64_t frames_out = 0;
+    std::uint64_t out_of_range = 0;  // values the data type cannot carry (not sent, counted)
+    std::uint64_t send_errors = 0;
+    std::uint64_t emulated_out = 0;
+    std::uint64_t receive_errors = 0;
+    // what a system under test reading the republished frames sees (readback = true)
+    std::uint64_t readback_frames = 0, readback_normal = 0, readback_flagged = 0;
+};
+
+class CanPort final : public BusPort {
+public:
+    // Bus keys: interface ("vcan0", "can0"), fallback ("none" | "loopback"), node_id (1..255, the bridge's
+    // node id in the frames it sends), receive_buffer_bytes. With open_devices false nothing is opened.
+    CanPort(const config::BusConfig& bus, std::uint16_t index, bool open_devices);
+    ~CanPort() override;
+
+    // Binding keys: id (CANaerospace identifier) or name (its standard name, "body_pitch_angle"), type
+    // (FLOAT by default; SHORT, LONG, ...), unit (on the bus; the standard table's by default), scale.
+    Intervals bind_input(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b) override;
+    void bind_output(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b) override;
+    void start() override;
+    void attach(EventLoop& loop, PortHost& host) override;
+    void publish(std::size_t parameter, const Decision& d, validate::Health health) override;
+    void emulate(std::size_t parameter, double t_s, double value_si, const WordFault& fault) override;
+    std::uint64_t in_flight() const override {
+        return counters_.emulated_out - std::min(counters_.emulated_out, counters_.frames_in);
+    }
+    std::string describe() const override;
+    void counters(std::vector<NamedCounter>& out) const override;
+
+    const CanPortCounters& counters() const { return counters_; }
+    bool on_loopback() const { return loopback_; }
+
+private:
+    struct Bound {
+        std::size_t parameter;
+        std::uint16_t id;
+        canas::DataType type;
+        units::Conversion unit;  // bus unit <-> SI
+    };
+    Bound resolve(std::size_t parameter, const config::Binding& b, std::string_view what) const;
+    std::unique_ptr<can::CanBus> open_node(bool receive);
+    void on_readable();
+    void on_readback();
+    void deliver(const can::CanFrame& f);
+    bool send(can::CanBus& bus, const Bound& b, double value_si, PublishStatus status, std::uint8_t node,
+              std::uint8_t& message_code);
+    void record(const can::CanFrame& f, FrameDirection direction);
+
+    bool open_;
+    std::string interface_;
+    bool allow_loopback_ = false;
+    bool loopback_ = false;
+    std::uint8_t node_id_ = 1;
+    int receive_buffer_bytes_ = 0;
+    std::unique_ptr<can::CanBus> bus_;       // the bridge's node
+    std::unique_ptr<can::CanBus> far_end_;   // the emulated sensors' node
+    std::unique_ptr<can::CanBus> readback_;  // the system under test's view
+    std::array<std::int32_t, 2048> input_of_id_{};  // index into inputs_ + 1 (0: unbound)
+    std::vector<Bound> inputs_;
+    std::vector<std::optional<std::size_t>> input_by_parameter_;
+    std::vector<std::vector<Bound>> outputs_by_parameter_;
+    std::array<std::uint8_t, 2048> message_code_out_{}, message_code_emulated_{};
+    // An emulated node's frames carry no time: the simulation time it sampled each id at stands for one.
+    std::array<double, 2048> emulated_at_s_{};
+    canas::MessageCodeChecker checker_, readback_checker_;
+    CanPortCounters counters_;
+    PortHost* host_ = nullptr;
+};
+
+}  // namespace hilgate::engine

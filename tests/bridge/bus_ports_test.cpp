@@ -1,0 +1,203 @@
+// The bridge's CAN and Modbus-client bus ports against real peers: a second node on the in-process CAN
+// loopback (what the bridge uses where the kernel has no CAN) and libmodbus over TCP on loopback.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstring>
+#include <sys/epoll.h>
+
+#include "bridge/config/config_error.hpp"
+#include "bridge/engine/can_port.hpp"
+#include "bridge/engine/modbus_client_port.hpp"
+#include "drivers/can/loopback.hpp"
+
+using namespace hilgate;
+using namespace hilgate::engine;
+
+namespace {
+
+struct Host final : PortHost {
+    double clock_s() const override { return now_s; }
+    double speed() const override { return 1.0; }
+    void on_measurement(std::size_t parameter, const Measurement& m) override {
+        parameters.push_back(parameter);
+        measurements.push_back(m);
+    }
+    bool wants_frames() const override { return true; }
+    void on_frame(const FrameRecord& f) override { frames.push_back(f); }
+    double now_s = 5.0;
+    std::vector<std::size_t> parameters;
+    std::vector<Measurement> measurements;
+    std::vector<FrameRecord> frames;
+};
+
+config::BusConfig can_bus(const std::string& interface) {
+    config::BusConfig b;
+    b.name = "can-test";
+    b.kind = config::BusKind::can;
+    b.extra.insert("interface", interface);
+    b.extra.insert("fallback", "loopback");
+    b.file = "test.toml";
+    b.line = 1;
+    return b;
+}
+
+config::Binding binding(toml::table spec) {
+    config::Binding b;
+    b.bus = "can-test";
+    b.spec = std::move(spec);
+    b.file = "test.toml";
+    b.line = 7;
+    return b;
+}
+
+// A CANaerospace frame written out by hand: id, node, type, service, message code, big-endian data.
+can::CanFrame canas_frame(std::uint16_t id, std::uint8_t node, std::uint8_t type, std::uint8_t code,
+                          std::initializer_list<std::uint8_t> data) {
+    can::CanFrame f;
+    f.id = id;
+    f.len = static_cast<std::uint8_t>(4 + data.size());
+    f.data[0] = node;
+    f.data[1] = type;
+    f.data[2] = 0;
+    f.data[3] = code;
+    std::size_t i = 4;
+    for (auto d : data) f.data[i++] = d;
+    return f;
+}
+
+// Runs a loop until `done` or about one second.
+template <class F>
+void run_until(EventLoop& loop, F done) {
+    int ticks = 0;
+    loop.every(5'000'000, [&](std::uint64_t) {
+        if (done() || ++ticks > 200) loop.stop();
+    });
+    loop.run();
+}
+
+}  // namespace
+
+TEST_CASE("can port: CANaerospace frames from another node become measurements, status types map to flags") {
+    // An interface name no machine has: the port falls back to the in-process loopback, peers join it by name.
+    const auto bus = can_bus("hg-test-can-in");
+    CanPort port(bus, 0, true);
+    config::ParameterConfig p;
+    p.name = "pitch";
+    CHECK(port.bind_input(3, p, binding(toml::table{{"name", "body_pitch_angle"}, {"max_interval_ms", 60}})).max_s ==
+          doctest::Approx(0.06));
+    port.start();
+    REQUIRE(port.on_loopback());
+    auto peer = can::LoopbackBus::open("hilgate:hg-test-can-in");
+    REQUIRE(peer);
+    EventLoop loop;
+    Host host;
+    port.attach(loop, host);
+
+    // 2.5 deg as a big-endian IEEE float is 40 20 00 00; id 311 = body pitch angle.
+    REQUIRE((*peer)->send(canas_frame(311, 9, 2, 0, {0x40, 0x20, 0x00, 0x00})));
+    REQUIRE((*peer)->send(canas_frame(311, 9, 0, 1, {})));                       // NODATA: no computed data
+    REQUIRE((*peer)->send(canas_frame(311, 9, 1, 3, {0x00, 0x00, 0x00, 0x07})));  // ERROR, and code 2 lost
+    REQUIRE((*peer)->send(canas_frame(312, 9, 2, 0, {0x3F, 0x80, 0x00, 0x00})));  // not bound: filtered out
+    run_until(loop, [&] { return host.measurements.size() >= 3; });
+
+    REQUIRE(host.measurements.size() == 3);
+    CHECK(host.parameters[0] == 3);
+    CHECK(host.measurements[0].value == doctest::Approx(2.5));
+    CHECK(host.measurements[0].status_valid);
+    // the capture time is the loopback's send time, a little before now
+    CHECK(host.measurements[0].t_s <= 5.0);
+    CHECK(host.measurements[0].t_s > 4.9);
+    CHECK_FALSE(host.measurements[1].status_valid);
+    CHECK_FALSE(host.measurements[1].failure_declared);
+    CHECK_FALSE(host.measurements[2].status_valid);
+    CHECK(host.measurements[2].failure_declared);
+    CHECK(port.counters().frames_in == 3);
+    CHECK(port.counters().lost == 1);
+    REQUIRE(host.frames.size() == 3);
+    CHECK(host.frames[0].kind == FrameKind::can_frame);
+    CHECK(host.frames[0].id == 311);
+    CHECK(host.frames[0].len == 8);
+    CHECK(host.frames[0].data[4] == 0x40);
+}
+
+TEST_CASE("can port: decisions go out as CANaerospace with the bridge's node id; NCD as NODATA, failure as ERROR") {
+    auto bus = can_bus("hg-test-can-out");
+    bus.extra.insert("node_id", 42);
+    CanPort port(bus, 0, true);
+    config::ParameterConfig p;
+    p.name = "heading";
+    port.bind_output(0, p, binding(toml::table{{"id", 321}}));
+    port.start();
+    auto sut = can::LoopbackBus::open("hilgate:hg-test-can-out");
+    REQUIRE(sut);
+    EventLoop loop;
+    Host host;
+    port.attach(loop, host);
+
+    port.publish(0, Decision{-1.5, PublishStatus::normal, false}, validate::Health::ok);
+    port.publish(0, Decision{0.0, PublishStatus::ncd, true}, validate::Health::failed);
+    port.publish(0, Decision{0.0, PublishStatus::failure_warning, true}, validate::Health::failed);
+    can::CanFrame f;
+    REQUIRE((*sut)->receive(f).value());
+    CHECK(f.id == 321);  // heading angle
+    CHECK(f.len == 8);
+    // node 42, FLOAT, service 0, message code 0, then -1.5f = BF C0 00 00
+    const std::uint8_t normal[8] = {42, 2, 0, 0, 0xBF, 0xC0, 0x00, 0x00};
+    CHECK(std::memcmp(f.data.data(), normal, 8) == 0);
+    REQUIRE((*sut)->receive(f).value());
+    CHECK(f.len == 4);
+    CHECK(f.data[1] == 0);  // NODATA
+    CHECK(f.data[3] == 1);  // the message code rolls on
+    REQUIRE((*sut)->receive(f).value());
+    CHECK(f.data[1] == 1);  // ERROR
+    CHECK(port.counters().frames_out == 3);
+}
+
+TEST_CASE("can port: binding errors name the binding's line") {
+    const auto bus = can_bus("hg-test-can-cfg");
+    CanPort port(bus, 0, false);
+    config::ParameterConfig p;
+    CHECK_THROWS_AS(port.bind_input(0, p, binding(toml::table{{"id", 4000}})), config::ConfigError);
+    CHECK_THROWS_AS(port.bind_input(0, p, binding(toml::table{{"name", "no_such_parameter"}})), config::ConfigError);
+    CHECK_THROWS_AS(port.bind_input(0, p, binding(toml::table{{"id", 311}, {"type", "ACHAR"}})), config::ConfigError);
+    CHECK_THROWS_AS(port.bind_output(0, p, binding(toml::table{{"id", 311}, {"max_interval_ms", 5}})), config::ConfigError);
+    try {
+        port.bind_input(0, p, binding(toml::table{{"type", "FLOAT"}}));
+        FAIL("no error");
+    } catch (const config::ConfigError& e) {
+        CHECK(std::string(e.what()).starts_with("test.toml:7: "));
+        CHECK(std::string(e.what()).find("needs id") != std::string::npos);
+    }
+}
+
+TEST_CASE("modbus client port: polls its (emulated) device over TCP and delivers SI values") {
+    config::BusConfig bus;
+    bus.name = "test-set";
+    bus.kind = config::BusKind::modbus_client;
+    bus.emulate = true;
+    bus.extra.insert("host", "127.0.0.1");
+    bus.extra.insert("port", 15931);
+    bus.extra.insert("period_ms", 10);
+    ModbusClientPort port(bus, 0, true);
+    config::ParameterConfig p;
+    p.name = "altitude";
+    config::Binding b;
+    b.bus = "test-set";
+    b.spec = toml::table{{"address", 4}, {"type", "f32"}, {"order", "CDAB"}, {"unit", "ft"}};
+    const Intervals intervals = port.bind_input(1, p, b);
+    CHECK(intervals.wall_clock);
+    CHECK(intervals.max_s == doctest::Approx(0.03));
+    port.start();
+    EventLoop loop;
+    Host host;
+    port.attach(loop, host);
+    port.emulate(1, 0.0, 304.8, {});  // 1000 ft into the device's registers
+    run_until(loop, [&] { return !host.measurements.empty(); });
+    REQUIRE_FALSE(host.measurements.empty());
+    CHECK(host.parameters[0] == 1);
+    CHECK(host.measurements[0].value == doctest::Approx(304.8));
+    CHECK(host.measurements[0].t_s <= 5.0);
+    CHECK(port.counters().values_in >= 1);
+    CHECK(port.device_counters().ok >= 1);
+}
