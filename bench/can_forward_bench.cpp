@@ -1,7 +1,7 @@
 // Two programs in one. Without --forward: Google Benchmark of the CAN frame path (CANaerospace decode and
 // re-encode, candump line formatting). With --forward IN:OUT (repeatable): a minimal forwarder, one epoll
 // loop over SocketCanBus inputs, decode -> republish each frame to its output, for the VM measurement in
-// tests/vm/can_forward_perf_vmtest.sh (and the bridge's later). Prints its counters as JSON at the end.
+// tests/vm/can_forward_perf_bench.sh (and the bridge's later). Prints its counters as JSON at the end.
 #include <benchmark/benchmark.h>
 #include <sys/epoll.h>
 
@@ -89,16 +89,31 @@ int fail(const std::string& what) {
     return 2;
 }
 
+// Up to one receive batch is republished and sent with one sendmmsg: two system calls per batch, not per
+// frame.
 void drain(Pair& p, Republisher& republish, bool raw) {
-    can::CanFrame in, out;
-    while (true) {
-        auto got = p.in->receive(in);
-        if (!got || !*got) return;
-        if (!raw && !republish(in, out)) continue;
-        if (p.out->send(raw ? in : out))
-            ++p.forwarded;
-        else
-            ++p.send_failures;
+    std::array<can::CanFrame, can::SocketCanBus::kBatch> out;
+    can::CanFrame in;
+    for (bool more = true; more;) {
+        std::size_t n = 0;
+        while (n < out.size()) {
+            auto got = p.in->receive(in);
+            if (!got || !*got) {
+                more = false;
+                break;
+            }
+            if (raw)
+                out[n++] = in;
+            else if (republish(in, out[n]))
+                ++n;
+        }
+        if (n == 0) continue;
+        const auto before = p.out->counters().tx_frames;
+        (void)p.out->send_batch(std::span(out.data(), n),
+                                std::chrono::steady_clock::now() + std::chrono::milliseconds(20));
+        const auto sent = p.out->counters().tx_frames - before;
+        p.forwarded += sent;
+        p.send_failures += n - sent;
     }
 }
 
@@ -110,13 +125,14 @@ void report(const std::vector<Pair>& pairs, const Republisher& r) {
         const auto& co = p.out->counters();
         std::printf(
             "%s{\"in\":\"%s\",\"out\":\"%s\",\"rx\":%llu,\"forwarded\":%llu,\"send_failures\":%llu,"
-            "\"kernel_dropped\":%llu,\"rx_batches\":%llu,\"enobufs_retries\":%llu,\"tx_dropped\":%llu}",
+            "\"kernel_dropped\":%llu,\"rx_batches\":%llu,\"enobufs_retries\":%llu,\"tx_dropped\":%llu,"
+            "\"rcvbuf_bytes\":%d}",
             i ? "," : "", p.in->interface().c_str(), p.out->interface().c_str(),
             static_cast<unsigned long long>(ci.rx_frames), static_cast<unsigned long long>(p.forwarded),
             static_cast<unsigned long long>(p.send_failures), static_cast<unsigned long long>(ci.rx_dropped),
             static_cast<unsigned long long>(ci.rx_batches),
             static_cast<unsigned long long>(co.tx_enobufs_retries),
-            static_cast<unsigned long long>(co.tx_dropped));
+            static_cast<unsigned long long>(co.tx_dropped), p.in->receive_buffer_bytes());
     }
     std::printf("]}\n");
 }

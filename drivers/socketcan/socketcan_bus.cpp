@@ -36,6 +36,16 @@ int set_int(int fd, int level, int name, int value) {
     return ::setsockopt(fd, level, name, &value, sizeof value);
 }
 
+// SO_RCVBUF is capped at net.core.rmem_max; SO_RCVBUFFORCE (CAP_NET_ADMIN) is not. Returns what was granted.
+int set_receive_buffer(int fd, int bytes) {
+    if (bytes > 0 && set_int(fd, SOL_SOCKET, SO_RCVBUFFORCE, bytes) < 0)
+        set_int(fd, SOL_SOCKET, SO_RCVBUF, bytes);
+    int granted = 0;
+    socklen_t size = sizeof granted;
+    ::getsockopt(fd, SOL_SOCKET, SO_RCVBUF, &granted, &size);
+    return granted;
+}
+
 std::int64_t to_ns(const timespec& t) {
     return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
 }
@@ -76,7 +86,7 @@ tl::expected<std::unique_ptr<SocketCanBus>, CanError> SocketCanBus::open(const s
     if (set_int(fd, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, settings.receive_own) < 0) return fail();
     if (set_int(fd, SOL_CAN_RAW, CAN_RAW_LOOPBACK, settings.loopback) < 0) return fail();
     const bool fd_enabled = settings.fd && set_int(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, 1) == 0;
-    if (settings.receive_buffer_bytes > 0) set_int(fd, SOL_SOCKET, SO_RCVBUF, settings.receive_buffer_bytes);
+    const int receive_buffer = set_receive_buffer(fd, settings.receive_buffer_bytes);
     const int stamping = SOF_TIMESTAMPING_RX_HARDWARE | SOF_TIMESTAMPING_RAW_HARDWARE |
                          SOF_TIMESTAMPING_RX_SOFTWARE | SOF_TIMESTAMPING_SOFTWARE;
     if (set_int(fd, SOL_SOCKET, SO_TIMESTAMPING, stamping) < 0 &&
@@ -87,11 +97,17 @@ tl::expected<std::unique_ptr<SocketCanBus>, CanError> SocketCanBus::open(const s
     addr.can_family = AF_CAN;
     addr.can_ifindex = static_cast<int>(index);
     if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0) return fail();
-    return std::unique_ptr<SocketCanBus>(new SocketCanBus(fd, interface, settings, fd_enabled));
+    return std::unique_ptr<SocketCanBus>(
+        new SocketCanBus(fd, interface, settings, fd_enabled, receive_buffer));
 }
 
-SocketCanBus::SocketCanBus(int fd, std::string interface, SocketCanSettings settings, bool fd_enabled)
-    : fd_(fd), interface_(std::move(interface)), settings_(settings), fd_enabled_(fd_enabled) {
+SocketCanBus::SocketCanBus(int fd, std::string interface, SocketCanSettings settings, bool fd_enabled,
+                           int receive_buffer_bytes)
+    : fd_(fd),
+      interface_(std::move(interface)),
+      settings_(settings),
+      fd_enabled_(fd_enabled),
+      receive_buffer_bytes_(receive_buffer_bytes) {
     for (std::size_t i = 0; i < kBatch; ++i) {
         iov_[i] = iovec{&frames_[i], sizeof(canfd_frame)};
         msgs_[i].msg_hdr.msg_iov = &iov_[i];
@@ -202,6 +218,41 @@ tl::expected<void, CanError> SocketCanBus::send_until(const CanFrame& frame,
         ++counters_.tx_enobufs_retries;
         std::this_thread::sleep_for(std::chrono::microseconds(50));
     }
+}
+
+tl::expected<std::size_t, CanError> SocketCanBus::send_batch(std::span<const CanFrame> frames,
+                                                             std::chrono::steady_clock::time_point deadline) {
+    for (const auto& f : frames)
+        if ((!f.error && !valid(f)) || (f.fd && !fd_enabled_))
+            return tl::unexpected(CanError{CanErrc::invalid_frame, 0});
+    std::size_t done = 0;
+    while (done < frames.size()) {
+        const std::size_t n = std::min(kBatch, frames.size() - done);
+        for (std::size_t i = 0; i < n; ++i) {
+            const CanFrame& f = frames[done + i];
+            to_kernel(f, tx_frames_[i]);
+            tx_iov_[i] = iovec{&tx_frames_[i], f.fd ? CANFD_MTU : CAN_MTU};
+            tx_msgs_[i] = mmsghdr{};
+            tx_msgs_[i].msg_hdr.msg_iov = &tx_iov_[i];
+            tx_msgs_[i].msg_hdr.msg_iovlen = 1;
+        }
+        const int sent = ::sendmmsg(fd_, tx_msgs_.data(), static_cast<unsigned>(n), 0);
+        if (sent > 0) {
+            done += static_cast<std::size_t>(sent);
+            counters_.tx_frames += static_cast<std::uint64_t>(sent);
+            continue;
+        }
+        if (sent < 0 && errno == EINTR) continue;
+        const bool full = sent == 0 || errno == ENOBUFS || errno == EAGAIN;
+        if (!full || std::chrono::steady_clock::now() >= deadline) {
+            const int e = full ? ENOBUFS : errno;
+            counters_.tx_dropped += frames.size() - done;
+            return tl::unexpected(CanError{full ? CanErrc::tx_buffer_full : CanErrc::io, e});
+        }
+        ++counters_.tx_enobufs_retries;  // the qdisc is full: wait a frame time, as send_until does
+        std::this_thread::sleep_for(std::chrono::microseconds(50));
+    }
+    return done;
 }
 
 tl::expected<void, CanError> SocketCanBus::set_filters(std::span<const CanFilter> filters) {

@@ -2,16 +2,21 @@
 // is checked; tests/vm runs this binary inside the VM with HILGATE_REQUIRE_CAN=1, where every case must run.
 #include <doctest/doctest.h>
 #include <poll.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <ctime>
+#include <fstream>
+#include <vector>
 
 #include "drivers/socketcan/socketcan_bus.hpp"
 
 using namespace hilgate::can;
 
 namespace {
-bool require_can() { return std::getenv("HILGATE_REQUIRE_CAN") != nullptr; }
+bool require_can() {
+    return std::getenv("HILGATE_REQUIRE_CAN") != nullptr;
+}
 
 // True when the case may run; fails the case when CAN is required but absent.
 bool have_vcan() {
@@ -164,7 +169,76 @@ TEST_CASE("a burst larger than one recvmmsg batch arrives complete and in order"
     }
     CHECK(next == kFrames);
     CHECK(rx->counters().rx_dropped == 0);
-    CHECK(rx->counters().rx_batches < static_cast<std::uint64_t>(kFrames));  // batched, not one call per frame
+    CHECK(rx->counters().rx_batches <
+          static_cast<std::uint64_t>(kFrames));  // batched, not one call per frame
+}
+
+TEST_CASE(
+    "a receive queue forced past rmem_max takes a burst the default queue drops; the drops are counted") {
+    if (!have_vcan()) return;
+    auto tx = SocketCanBus::open("vcan2").value();
+    auto big = SocketCanBus::open("vcan2", SocketCanSettings{.receive_buffer_bytes = 8 << 20}).value();
+    auto small = SocketCanBus::open("vcan2").value();
+    if (::geteuid() == 0) {
+        CHECK(big->receive_buffer_bytes() >= 8 << 20);  // SO_RCVBUFFORCE passed net.core.rmem_max
+    } else {
+        int rmem_max = 0;
+        std::ifstream("/proc/sys/net/core/rmem_max") >> rmem_max;
+        CHECK(big->receive_buffer_bytes() <= 2 * rmem_max);  // SO_RCVBUF is capped there
+    }
+    CHECK(small->receive_buffer_bytes() < 1 << 20);
+    // ~900 bytes of queue per frame: the default ~200 kB holds a few hundred, 8 MB all of them.
+    constexpr int kFrames = 4000;
+    CanFrame f;
+    f.id = 0x201;
+    f.len = 1;
+    for (int i = 0; i < kFrames; ++i) REQUIRE(tx->send(f));
+    CanFrame got;
+    for (auto* bus : {big.get(), small.get()})
+        while (bus->receive(got).value()) {
+        }
+    // The kernel reports drops with the next queued frame: one more after the drain brings the count in.
+    f.id = 0x202;
+    REQUIRE(tx->send(f));
+    for (auto* bus : {big.get(), small.get()}) {
+        REQUIRE(wait_readable(bus->fd()));
+        REQUIRE(bus->receive(got).value());
+        CHECK(got.id == 0x202);
+    }
+    CHECK(big->counters().rx_frames == kFrames + 1);
+    CHECK(big->counters().rx_dropped == 0);
+    CHECK(small->counters().rx_dropped > 0);
+    CHECK(small->counters().rx_frames + small->counters().rx_dropped == kFrames + 1);
+}
+
+TEST_CASE("send_batch sends more than one sendmmsg batch in order, and nothing when a frame is invalid") {
+    if (!have_vcan()) return;
+    auto tx = SocketCanBus::open("vcan1").value();
+    auto rx = SocketCanBus::open("vcan1", SocketCanSettings{.receive_buffer_bytes = 1 << 20}).value();
+    std::vector<CanFrame> frames(3 * SocketCanBus::kBatch + 5);
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        frames[i].id = 0x300 + static_cast<std::uint32_t>(i % 8);
+        frames[i].len = 1;
+        frames[i].data[0] = static_cast<std::uint8_t>(i);
+    }
+    frames[7].fd = true;  // FD frames and classic frames may share a batch
+    frames[7].len = 12;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+    REQUIRE(tx->send_batch(frames, deadline).value() == frames.size());
+    CHECK(tx->counters().tx_frames == frames.size());
+    std::size_t next = 0;
+    CanFrame got;
+    while (next < frames.size() && wait_readable(rx->fd()))
+        while (rx->receive(got).value()) {
+            CHECK(got.id == frames[next].id);
+            CHECK(got.data[0] == static_cast<std::uint8_t>(next));
+            CHECK(got.fd == (next == 7));
+            ++next;
+        }
+    CHECK(next == frames.size());
+    frames[3].len = 9;  // not a classic DLC
+    CHECK(tx->send_batch(frames, deadline).error().code == CanErrc::invalid_frame);
+    CHECK(tx->counters().tx_frames == frames.size());  // nothing more went out
 }
 
 TEST_CASE("an FD frame on a classic-only socket setting is refused before the kernel") {

@@ -57,7 +57,10 @@ prepare_kernel() {
     if [[ -z "$deb" ]]; then
         pkg="$(apt-cache depends linux-image-amd64 2>/dev/null | sed -n 's/^ *Depends: \(linux-image-[^ ]*\)$/\1/p' | head -1)"
         [[ -n "$pkg" ]] || die "apt-cache knows no linux-image-amd64 (run apt-get update)"
-        if [[ ! -f "$DIR/kernel/.unpacked-$pkg" ]]; then
+        # the stamp is named after the .deb (package_version_arch), so look for exactly that, or fetch it
+        local version
+        version="$(apt-cache policy "$pkg" | sed -n 's/^ *Candidate: //p')"
+        if [[ ! -f "$DIR/kernel/.unpacked-${pkg}_${version}_amd64" ]]; then
             rm -rf "$DIR/dl" && mkdir -p "$DIR/dl"
             (cd "$DIR/dl" && apt-get download -q "$pkg" >/dev/null 2>&1) || die "apt-get download $pkg failed"
             deb="$(ls "$DIR"/dl/*.deb)"
