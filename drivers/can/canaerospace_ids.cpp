@@ -1,5 +1,6 @@
 // The CANaerospace standard identifier table for flight state (normal operation data, spec 1.7 section 7),
 // ids 300-339 and 1036-1074. Units are the bus's; to_si converts to hilgate's SI (angles stay in degrees).
+// Ids, meanings and units checked against libcanaerospace's param_id/nod_default.h (made from the spec's table).
 #include <algorithm>
 
 #include "drivers/can/canaerospace.hpp"

@@ -119,6 +119,15 @@ TEST_CASE("the standard id table covers flight state and navigation with their u
     CHECK(canas::find_parameter(1070)->name == "radio_height");
     CHECK(canas::find_parameter(1036)->unit == "deg");
     CHECK(canas::find_parameter(340) == nullptr);
+    // The track-error ids, checked against libcanaerospace param_id/nod_default.h (CANaerospace 1.7 table).
+    CHECK(canas::find_parameter(1043)->name == "gps_track_error_angle");
+    CHECK(canas::find_parameter(1043)->unit == "deg");
+    CHECK(canas::find_parameter(1044)->name == "gps_glideslope_deviation");
+    CHECK(canas::find_parameter(1044)->unit == "m");
+    CHECK(canas::find_parameter(1056)->name == "ins_track_error_angle");
+    CHECK(canas::find_parameter(1056)->unit == "deg");
+    CHECK(canas::find_parameter(1066)->name == "aux_nav_track_error_angle");
+    CHECK(canas::find_parameter(1066)->unit == "deg");
     std::size_t flight = 0, nav = 0;
     for (const auto& p : canas::standard_parameters()) {
         flight += p.id >= 300 && p.id <= 339;
