@@ -86,7 +86,9 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
     }
     std::unique_ptr<mqtt::MqttPublisher> mqtt;
     if (config.mqtt) {
-        mqtt = std::make_unique<mqtt::MqttPublisher>(config, [&e](std::string_view r) { return engine::handle_control(e, r); });
+        mqtt = std::make_unique<mqtt::MqttPublisher>(
+            config, [&e](std::string_view r) { return engine::handle_control(e, r); },
+            [&e, &mqtt] { e.post([&mqtt] { mqtt->run_commands(); }); });
         e.add_observer(mqtt.get());
     }
     const bool tty = isatty(STDOUT_FILENO) && !options.no_status;

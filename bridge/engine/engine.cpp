@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <sys/epoll.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
 
 #include "bridge/config/toml_reader.hpp"
 #include "bridge/engine/can_port.hpp"
@@ -86,6 +89,8 @@ Engine::Engine(const config::BridgeConfig& config, RunOptions options)
         channels_.emplace_back(p, intervals.min_s, intervals.max_s, config.bench.latency_allowance_ms * 1e-3 * speed_);
     }
     for (auto& port : ports_) port->start();
+    post_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+    if (post_fd_ < 0) throw std::runtime_error("eventfd failed");
 }
 
 void Engine::open_ports(bool open_devices) {
@@ -118,7 +123,19 @@ BusPort& Engine::port_of(const config::Binding& b) const {
     throw ConfigError(b.file, b.line, "no bus named '" + b.bus + "'");
 }
 
-Engine::~Engine() { control_.reset(); }
+Engine::~Engine() {
+    control_.reset();
+    if (post_fd_ >= 0) ::close(post_fd_);
+}
+
+void Engine::post(std::function<void()> f) {
+    {
+        const std::lock_guard lock(posted_mutex_);
+        posted_.push_back(std::move(f));
+    }
+    const std::uint64_t one = 1;
+    [[maybe_unused]] auto n = ::write(post_fd_, &one, sizeof one);
+}
 
 // Simulation time advances by whole model steps on the tick, so a process that is held up slows the
 // simulation down instead of jumping it (which would make every stream look stale); between ticks it is
@@ -235,6 +252,16 @@ void Engine::model_tick(std::uint64_t expirations) {
 void Engine::run() {
     loop_.stop_on_signals();
     for (auto& port : ports_) port->attach(loop_, *this);
+    loop_.add(post_fd_, EPOLLIN, [this](std::uint32_t) {
+        std::uint64_t count;
+        [[maybe_unused]] auto n = ::read(post_fd_, &count, sizeof count);
+        std::vector<std::function<void()>> work;
+        {
+            const std::lock_guard lock(posted_mutex_);
+            work.swap(posted_);
+        }
+        for (auto& f : work) f();
+    });
     if (!config_->bench.control_socket.empty())
         control_ = std::make_unique<ControlServer>(config_->bench.control_socket, *this, loop_);
     tick_ns_ = monotonic_ns();

@@ -3,7 +3,9 @@
 // validate -> correct -> republish pipeline per parameter. `hilgate run` and `hilgate demo` are this engine
 // with different configurations.
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -41,6 +43,8 @@ public:
     void run();  // until the duration ends or SIGINT / SIGTERM
     // Called at [bench] status_rate_hz while running (the live terminal table).
     void on_status(std::function<void()> f) { status_printer_ = std::move(f); }
+    // Runs `f` on the engine's thread at the next loop turn; callable from any thread (MQTT commands).
+    void post(std::function<void()> f);
     // Recorders and publishers; not owned; called on the frame path (see observer.hpp).
     void add_observer(RunObserver* o) { observers_.push_back(o); }
 
@@ -108,6 +112,9 @@ private:
     std::unique_ptr<class ControlServer> control_;
     std::size_t events_reported_ = 0;
     std::vector<bool> fault_active_;
+    std::mutex posted_mutex_;
+    std::vector<std::function<void()>> posted_;
+    int post_fd_ = -1;  // eventfd: posted work waits
     std::vector<FaultWindow> windows_;  // cached at campaign revision windows_revision_
     std::uint64_t windows_revision_ = ~std::uint64_t{0};
 };

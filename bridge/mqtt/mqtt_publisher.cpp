@@ -23,10 +23,11 @@ const char* or_null(const std::string& s) { return s.empty() ? nullptr : s.c_str
 
 }  // namespace
 
-MqttPublisher::MqttPublisher(const config::BridgeConfig& bridge, CommandHandler handler)
+MqttPublisher::MqttPublisher(const config::BridgeConfig& bridge, CommandHandler handler, std::function<void()> notify)
     : config_(*bridge.mqtt),
       topics_{bridge.mqtt->topic_prefix + "/" + bridge.mqtt->bench},
       handler_(std::move(handler)),
+      notify_(std::move(notify)),
       gate_(bridge.parameters.size(), bridge.mqtt->rate_hz),
       samples_(kSampleRing),
       transitions_(kHealthRing),
@@ -81,7 +82,6 @@ MqttPublisher::~MqttPublisher() {
 }
 
 void MqttPublisher::on_sample(const engine::SampleRecord& s) {
-    if (commands_pending_.load(std::memory_order_relaxed)) run_commands();
     last_t_s_.store(s.t_capture_s, std::memory_order_relaxed);
     if (!gate_.pass(s)) {
         throttled_.fetch_add(1, std::memory_order_relaxed);
@@ -93,7 +93,6 @@ void MqttPublisher::on_sample(const engine::SampleRecord& s) {
 void MqttPublisher::on_health(const engine::HealthEvent& e) {
     if (!transitions_.push(e)) dropped_.fetch_add(1, std::memory_order_relaxed);
     wake_.notify_one();  // health goes out now, not at the next drain
-    run_commands();
 }
 
 void MqttPublisher::run_commands() {
@@ -185,6 +184,7 @@ void MqttPublisher::on_message_cb(mosquitto*, void* self, const mosquitto_messag
         p->command_queue_.push_back(std::move(*request));
     }
     p->commands_pending_.store(true, std::memory_order_release);
+    if (p->notify_) p->notify_();
 }
 
 MqttCounters MqttPublisher::counters() const {

@@ -42,16 +42,18 @@ public:
 
     // Connects in the background: a broker that is down now is retried like one that restarts later.
     // Throws std::runtime_error for settings libmosquitto refuses (TLS files, ...).
-    MqttPublisher(const config::BridgeConfig& bridge, CommandHandler handler);
+    // `notify` is called on libmosquitto's thread when commands wait: the owner arranges run_commands() on the
+    // engine thread (Engine::post), so a command runs at once even on a bench that receives no samples.
+    MqttPublisher(const config::BridgeConfig& bridge, CommandHandler handler, std::function<void()> notify);
     ~MqttPublisher() override;  // publishes "offline", flushes, disconnects
     MqttPublisher(const MqttPublisher&) = delete;
     MqttPublisher& operator=(const MqttPublisher&) = delete;
 
     void on_sample(const engine::SampleRecord& s) override;
     void on_health(const engine::HealthEvent& e) override;
-    void on_fault(std::string_view, std::string_view, bool, double) override { run_commands(); }
+    void on_fault(std::string_view, std::string_view, bool, double) override {}
 
-    // Runs the commands that arrived (engine thread). on_sample and on_health call it.
+    // Runs the commands that arrived (engine thread).
     void run_commands();
     MqttCounters counters() const;
     std::string describe() const;  // "mqtt://host:port, topics hilgate/<bench>/..."
@@ -69,6 +71,7 @@ private:
     Topics topics_;
     std::vector<std::string> names_, units_;
     CommandHandler handler_;
+    std::function<void()> notify_;
     mosquitto* mosq_ = nullptr;
     RateGate gate_;  // engine thread only
     record::SpscRing<engine::SampleRecord> samples_;

@@ -155,31 +155,13 @@ RunTotals totals_of(const engine::Engine& e) {
     t.windows = e.campaign().windows();
     t.counters.push_back({"engine", "model_steps", e.model_steps()});
     t.counters.push_back({"engine", "late_ticks", e.late_ticks()});
-    for (const auto& p : e.a429_ports()) {
+    t.counters.push_back({"engine", "held_ticks", e.held_ticks()});
+    std::vector<engine::NamedCounter> counters;
+    for (const auto& p : e.ports()) {
         const std::string scope = "bus:" + p->config().name;
-        const auto& c = p->counters();
-        const auto& f = p->framer_counters();
-        for (const auto& [name, v] : {std::pair{"words_in", c.words_in},
-                                      {"unknown_labels", c.unknown_labels},
-                                      {"bad_values", c.bad_values},
-                                      {"words_out", c.words_out},
-                                      {"out_of_range", c.out_of_range},
-                                      {"write_drops", c.write_drops},
-                                      {"emulated_out", c.emulated_out},
-                                      {"read_errors", c.read_errors},
-                                      {"framing_errors", f.framing_errors},
-                                      {"parity_errors", f.parity_errors},
-                                      {"garbage_bytes", f.garbage_bytes},
-                                      {"overruns", f.overruns}})
-            t.counters.push_back({scope, name, v});
-        if (p->readback_fd() < 0) continue;
-        const auto& r = p->readback();
-        for (const auto& [name, v] : {std::pair{"readback_words", r.words},
-                                      {"readback_normal", r.normal},
-                                      {"readback_flagged", r.flagged},
-                                      {"readback_parity_errors", r.parity_errors},
-                                      {"readback_framing_errors", r.framing_errors}})
-            t.counters.push_back({scope, name, v});
+        counters.clear();
+        p->counters(counters);
+        for (const auto& c : counters) t.counters.push_back({scope, std::string(c.name), c.value});
     }
     for (const auto& ch : e.channels()) {
         const std::string scope = "parameter:" + ch.config().name;

@@ -7,7 +7,7 @@ dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-"$h" check "$src/examples/demo.toml" | grep -q "OK: 4 buses, 16 parameters, 5 faults" || fail "demo.toml"
+"$h" check "$src/examples/demo.toml" | grep -q "OK: 7 buses, 18 parameters, 5 faults" || fail "demo.toml"
 [ ! -e /dev/nonexistent-ttyUSB9 ]
 # a device that does not exist is fine for check (nothing is opened)
 cat >"$dir/real.toml" <<'TOML'

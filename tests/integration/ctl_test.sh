@@ -9,7 +9,9 @@ trap 'kill $pid 2>/dev/null || true; rm -rf "$dir"' EXIT
 fail() { cat "$dir/out" 2>/dev/null; echo "FAIL: $*" >&2; exit 1; }
 
 # The demo bench on private paths and port, without its scripted campaign (only the injected fault).
-sed -e "s|/tmp/hilgate-demo|$dir|g" -e 's/port = 15020/port = 0/' "$src/examples/demo.toml" |
+device_port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+sed -e "s|/tmp/hilgate-demo|$dir|g" -e 's/port = 15020/port = 0/' -e "s/port = 15021/port = $device_port/" \
+    "$src/examples/demo.toml" |
     awk '/^\[\[fault\]\]/ { skip = 1 } /^\[\[(bus|sensor|parameter)\]\]/ { skip = 0 } !skip' >"$dir/bench.toml"
 sock=$dir/control.sock
 "$h" run "$dir/bench.toml" --duration 120 --no-status --record "$dir/run.db" >"$dir/out" 2>&1 &
@@ -29,7 +31,7 @@ sleep 3
 "$h" ctl "$sock" status | python3 -c '
 import json, sys
 d = json.load(sys.stdin)
-assert d["ok"] and len(d["parameters"]) == 16, d
+assert d["ok"] and len(d["parameters"]) == 18, d
 tas = next(p for p in d["parameters"] if p["name"] == "true_airspeed")
 assert tas["health"] in ("SUSPECT", "FAILED"), tas
 ' || fail "status does not show the injected fault"

@@ -20,7 +20,7 @@ bus sut-can | grep -Eq "frames_out [1-9]" || fail "nothing republished on CAN"
 bus air-data-test-set | grep -Eq "values_in [1-9]" || fail "the Modbus stimulus device was not polled"
 # every counter of lost or malformed data is zero on the input buses
 for b in adc-429 nav-429 ins-can air-data-test-set; do
-    if bus $b | grep -Eq "(framing|parity|garbage|overruns|unknown|bad_values|write_drops|read_errors|decode_errors|lost|repeated|failed_polls|timeouts|queue_dropped|kernel_rx_dropped)"; then
+    if bus $b | grep -Eq "(framing|parity|garbage|overruns|unknown|bad_values|write_drops|read_errors|decode_errors|lost|repeated|failed_polls|timeouts|queue_dropped|kernel_rx_dropped)[a-z_]* [1-9]"; then
         fail "$b: lost or malformed data counted"
     fi
 done
