@@ -74,6 +74,9 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
     run.duration_s = options.duration_s;
     run.speed = options.speed;
     if (!options.control.empty()) config.bench.control_socket = options.control;
+    // Before any thread exists (bus servers, pollers, the recorder, MQTT): they inherit the blocked mask, so
+    // Ctrl-C reaches the engine's signalfd and the run ends cleanly instead of killing the process mid-record.
+    engine::EventLoop::block_stop_signals();
     engine::Engine e(config, run);
     std::unique_ptr<record::SqliteRecorder> recorder;
     std::string db_path;

@@ -1,6 +1,7 @@
 #include "bridge/engine/event_loop.hpp"
 
 #include <csignal>
+#include <pthread.h>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
@@ -69,12 +70,24 @@ void EventLoop::every(std::int64_t period_ns, std::function<void(std::uint64_t)>
     });
 }
 
-void EventLoop::stop_on_signals() {
+namespace {
+sigset_t stop_signals() {
     sigset_t mask;
     sigemptyset(&mask);
     sigaddset(&mask, SIGINT);
     sigaddset(&mask, SIGTERM);
-    if (sigprocmask(SIG_BLOCK, &mask, nullptr) != 0) fail("sigprocmask");
+    return mask;
+}
+}  // namespace
+
+void EventLoop::block_stop_signals() {
+    const sigset_t mask = stop_signals();
+    if (pthread_sigmask(SIG_BLOCK, &mask, nullptr) != 0) fail("pthread_sigmask");
+}
+
+void EventLoop::stop_on_signals() {
+    block_stop_signals();
+    const sigset_t mask = stop_signals();
     const int fd = signalfd(-1, &mask, SFD_NONBLOCK | SFD_CLOEXEC);
     if (fd < 0) fail("signalfd");
     owned_fds_.push_back(fd);

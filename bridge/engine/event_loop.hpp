@@ -21,8 +21,10 @@ public:
     void remove(int fd);
     // A periodic timer; the handler gets the number of expirations since the last call (>1 when late).
     void every(std::int64_t period_ns, std::function<void(std::uint64_t expirations)> handler);
-    // SIGINT / SIGTERM stop the loop instead of killing the process.
+    // SIGINT / SIGTERM stop the loop instead of killing the process. Threads started before this call must
+    // have them blocked too (block_stop_signals() first), or the kernel may deliver them to such a thread.
     void stop_on_signals();
+    static void block_stop_signals();  // in the calling thread and every thread it starts afterwards
     void run();   // until stop()
     void stop() { running_ = false; }
     bool stopped_by_signal() const { return signalled_; }

@@ -135,6 +135,9 @@ FlightProfile::FlightProfile(ProfileSettings settings, std::vector<Segment> segm
     Node first{origin_.lat_rad, origin_.lon_rad, 0.0, 0.0, settings_.field_elevation_m, 0.0, 0.0};
     ground_velocity(kinematics(0.0), first.v_n, first.v_e);
     first.h = kinematics(0.0).h;
+    // One node per second for the whole flight and ten minutes of hold after it: no allocation on the model
+    // tick of a run (past that the vector grows, amortised, ~70 bytes per second of hold).
+    nodes_.reserve(static_cast<std::size_t>((duration_s_ + 600.0) / kNodeStep_s) + 2);
     nodes_.push_back(with_radii(first));
 }
 

@@ -1,0 +1,41 @@
+#!/usr/bin/env python3
+"""Ctrl-C (SIGINT) and SIGTERM end `hilgate run` cleanly while it records: exit 0, the summary says it was
+stopped by a signal, and the record is finished (meta complete = 1, interrupted = 1) with its report beside
+it. The recorder, Modbus and poller threads must not take the signal and kill the process."""
+import os, re, signal, socket, sqlite3, subprocess, sys, tempfile, time
+
+h = os.environ["HILGATE"]
+src = os.environ["HILGATE_SOURCE_DIR"]
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    return s.getsockname()[1]
+
+
+with tempfile.TemporaryDirectory(dir=os.environ.get("HILGATE_BUILD_DIR")) as d:
+    text = open(os.path.join(src, "examples/demo.toml")).read()
+    text = text.replace("/tmp/hilgate-demo", d).replace("port = 15020", "port = 0")
+    text = text.replace("port = 15021", f"port = {free_port()}")
+    with open(os.path.join(d, "bench.toml"), "w") as f:
+        f.write(text)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        db = os.path.join(d, f"run-{sig.name}.db")
+        p = subprocess.Popen([h, "run", os.path.join(d, "bench.toml"), "--no-status", "--record", db],
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        time.sleep(4)
+        p.send_signal(sig)
+        out, _ = p.communicate(timeout=60)
+        if p.returncode != 0 or "stopped by signal" not in out:
+            print(out[-3000:])
+            sys.exit(f"FAIL: {sig.name}: exit {p.returncode}, no clean stop")
+        meta = dict(sqlite3.connect(db).execute("SELECT key, value FROM meta"))
+        if meta.get("complete") != "1" or meta.get("interrupted") != "1":
+            sys.exit(f"FAIL: {sig.name}: record not finished: {meta}")
+        if not os.path.getsize(db[:-3] + ".html"):
+            sys.exit(f"FAIL: {sig.name}: no report")
+        samples = sqlite3.connect(db).execute("SELECT COUNT(*) FROM samples").fetchone()[0]
+        if samples == 0:
+            sys.exit(f"FAIL: {sig.name}: no samples recorded")
+        print(f"{sig.name}: clean stop, record complete with {samples} samples")
