@@ -67,6 +67,8 @@ A429Port::A429Port(const config::BusConfig& bus, std::uint16_t index, bool open_
     : BusPort(bus, index), db_(labels_of(bus)), reader_framer_(framer_of(bus)), writer_framer_(framer_of(bus)) {
     const auto settings = settings_of(bus);
     if (!open_devices) return;
+    out_ = std::make_unique<OutBuffer>();
+    if (bus.emulate) emulated_ = std::make_unique<OutBuffer>();
     if (!bus.pty.empty()) {
         auto vbus = serial::VirtualSerialBus::create(bus.pty, settings);
         if (!vbus) io_failure(bus, vbus.error());
@@ -251,8 +253,8 @@ double A429Port::capture_time(const a429::ReceivedWord& w) const {
     return static_cast<double>(now_us - back) * 1e-6;
 }
 
-bool A429Port::transmit(serial::ByteStream& stream, const Bound& out, double value_si, unsigned ssm, bool corrupt,
-                        std::optional<double> t_s) {
+bool A429Port::transmit(serial::ByteStream& stream, OutBuffer& buffer, const Bound& out, double value_si,
+                        unsigned ssm, bool corrupt, std::optional<double> t_s) {
     double value = out.unit.from_si(value_si);
     // Angles on a +-180 BNR label: republish 200 deg as -160 deg.
     if (out.def->unit == "deg" && out.def->encoding == a429::Encoding::bnr && out.def->range == 180)
@@ -268,29 +270,47 @@ bool A429Port::transmit(serial::ByteStream& stream, const Bound& out, double val
     if (t_s) stamp = static_cast<std::uint32_t>(std::llround(*t_s * 1e6) & 0x7FFFFFFF);
     const a429::ReceivedWord rx{*word, static_cast<std::uint8_t>(out.channel.value_or(0)), stamp};
     const std::size_t n = writer_framer_->encode(rx, frame);
-    auto written = stream.write(std::span(frame.data(), n));
-    if (!written || *written < n) {
-        ++counters_.write_drops;  // a partial frame is resynchronised away by the reader's framer
-        return false;
+    if (buffer.size + n > buffer.bytes.size() || buffer.frames == buffer.ends.size()) {
+        const bool emulated = &buffer == emulated_.get();
+        (emulated ? counters_.emulated_out : counters_.words_out) += write_out(stream, buffer);
     }
+    std::copy_n(frame.begin(), n, buffer.bytes.begin() + static_cast<std::ptrdiff_t>(buffer.size));
+    buffer.size += n;
+    buffer.ends[buffer.frames++] = static_cast<std::uint16_t>(buffer.size);
     if (&stream == port_.get() && host_ && host_->wants_frames())
         record(*word, rx.channel, FrameDirection::out, host_->clock_s());
     return true;
 }
 
+std::uint64_t A429Port::write_out(serial::ByteStream& stream, OutBuffer& buffer) {
+    if (buffer.size == 0) return 0;
+    const auto written = stream.write(std::span(buffer.bytes.data(), buffer.size));
+    const std::size_t bytes = written ? *written : 0;
+    // Frames wholly written count as sent; the rest were dropped (a partial frame is resynchronised away by
+    // the reader's framer), nobody reading the virtual bus fills its buffer.
+    std::size_t sent = 0;
+    while (sent < buffer.frames && buffer.ends[sent] <= bytes) ++sent;
+    counters_.write_drops += buffer.frames - sent;
+    buffer.size = buffer.frames = 0;
+    return sent;
+}
+
+void A429Port::flush() {
+    if (out_ && port_) counters_.words_out += write_out(*port_, *out_);
+    if (emulated_ && far_end_) counters_.emulated_out += write_out(*far_end_, *emulated_);
+}
+
 void A429Port::publish(std::size_t parameter, const Decision& d, validate::Health) {
     if (parameter >= outputs_by_parameter_.size()) return;
-    for (const Bound& out : outputs_by_parameter_[parameter]) {
-        const unsigned ssm = ssm_code(*out.def, d.status, d.value);
-        if (transmit(*port_, out, d.value, ssm, false)) ++counters_.words_out;
-    }
+    for (const Bound& out : outputs_by_parameter_[parameter])
+        transmit(*port_, *out_, out, d.value, ssm_code(*out.def, d.status, d.value), false);
 }
 
 void A429Port::emulate(std::size_t parameter, double t_s, double value_si, const WordFault& fault) {
     if (!far_end_ || parameter >= input_by_parameter_.size() || !input_by_parameter_[parameter] || fault.drop) return;
     const Bound& in = *input_by_parameter_[parameter];
     const unsigned ssm = fault.force_ssm.value_or(ssm_code(*in.def, PublishStatus::normal, value_si));
-    if (transmit(*far_end_, in, value_si, ssm, fault.corrupt_parity, t_s)) ++counters_.emulated_out;
+    transmit(*far_end_, *emulated_, in, value_si, ssm, fault.corrupt_parity, t_s);
 }
 
 }  // namespace hilgate::engine

@@ -57,6 +57,7 @@ public:
     std::string describe() const override;  // "cobs on /tmp/hilgate/a429-in (virtual)"
     void counters(std::vector<NamedCounter>& out) const override;
 
+    void flush() override;
     void on_readable();
     int readback_fd() const;  // -1 without readback
     void on_readback();
@@ -75,8 +76,15 @@ private:
     };
     void on_word(const a429::ReceivedWord& w) override;
     Bound resolve(std::size_t parameter, const config::Binding& b, bool output) const;
-    bool transmit(serial::ByteStream& stream, const Bound& out, double value_si, unsigned ssm, bool corrupt,
-                  std::optional<double> t_s = std::nullopt);
+    // Frames bound for one stream, written once per event-loop turn; the frame ends say what a short write lost.
+    struct OutBuffer {
+        std::array<std::byte, 8192> bytes;
+        std::array<std::uint16_t, 1024> ends;
+        std::size_t size = 0, frames = 0;
+    };
+    bool transmit(serial::ByteStream& stream, OutBuffer& buffer, const Bound& out, double value_si, unsigned ssm,
+                  bool corrupt, std::optional<double> t_s = std::nullopt);
+    std::uint64_t write_out(serial::ByteStream& stream, OutBuffer& buffer);  // -> frames written
     double capture_time(const a429::ReceivedWord& w) const;
     void record(std::uint32_t word, std::uint8_t channel, FrameDirection direction, double t_s);
 
@@ -93,6 +101,7 @@ private:
     std::vector<std::vector<Bound>> outputs_by_parameter_;
     std::vector<std::optional<Bound>> input_by_parameter_;
     A429Counters counters_;
+    std::unique_ptr<OutBuffer> out_, emulated_;  // to port_, to far_end_
     PortHost* host_ = nullptr;
     double now_s_ = 0;  // set for the duration of on_readable
 };

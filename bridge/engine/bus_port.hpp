@@ -65,6 +65,8 @@ public:
     virtual void start() {}  // after every binding (a server builds its map and listens, a poller starts)
     virtual void attach(EventLoop& loop, PortHost& host) = 0;
     virtual void publish(std::size_t parameter, const Decision& d, validate::Health health) = 0;
+    // Writes what publish() / emulate() buffered during this turn of the event loop (one write per port).
+    virtual void flush() {}
 
     // Emulation: the port plays the sensors itself (a virtual converter, CAN node, Modbus device).
     bool emulated() const { return bus_->emulate; }

@@ -252,6 +252,9 @@ void Engine::model_tick(std::uint64_t expirations) {
 void Engine::run() {
     loop_.stop_on_signals();
     for (auto& port : ports_) port->attach(loop_, *this);
+    loop_.after_dispatch([this] {
+        for (auto& port : ports_) port->flush();
+    });
     loop_.add(post_fd_, EPOLLIN, [this](std::uint32_t) {
         std::uint64_t count;
         [[maybe_unused]] auto n = ::read(post_fd_, &count, sizeof count);

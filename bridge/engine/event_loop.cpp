@@ -110,6 +110,7 @@ void EventLoop::run() {
             fail("epoll_wait");
         }
         for (int i = 0; i < n && running_; ++i) static_cast<Entry*>(events[i].data.ptr)->handler(events[i].events);
+        if (after_dispatch_) after_dispatch_();
     }
 }
 

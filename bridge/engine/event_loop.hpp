@@ -25,6 +25,8 @@ public:
     // have them blocked too (block_stop_signals() first), or the kernel may deliver them to such a thread.
     void stop_on_signals();
     static void block_stop_signals();  // in the calling thread and every thread it starts afterwards
+    // Called once after the handlers of each wake-up (output buffered during it is flushed here).
+    void after_dispatch(std::function<void()> f) { after_dispatch_ = std::move(f); }
     void run();   // until stop()
     void stop() { running_ = false; }
     bool stopped_by_signal() const { return signalled_; }
@@ -37,6 +39,7 @@ private:
     int epoll_ = -1;
     std::vector<std::unique_ptr<Entry>> entries_;
     std::vector<int> owned_fds_;  // timerfds and the signalfd
+    std::function<void()> after_dispatch_;
     bool running_ = false;
     bool signalled_ = false;
 };
