@@ -45,35 +45,29 @@ Engine::Engine(const config::BridgeConfig& config, RunOptions options)
     duration_s_ = options.duration_s >= 0 ? options.duration_s : config.bench.duration_s;
     model_dt_s_ = 1.0 / config.bench.model_rate_hz;
     auto setup = build_models(config);
-    models_ = std::move(setup.models);
+    refs_ = std::make_unique<References>(std::move(setup.models), config);
     campaign_ = std::move(setup.campaign);
     campaign_->set_lookup([this](std::string_view name) -> std::optional<double> {
-        if (name.starts_with("truth.")) return models::truth_value(models_.state, name.substr(6));
-        auto [model, output] = models_.find(name);
+        const ModelSet& models = refs_->models();
+        if (name.starts_with("truth.")) return models::truth_value(models.state, name.substr(6));
+        auto [model, output] = models.find(name);
         if (!model) return std::nullopt;
         return model->realisation(output);
     });
 
     const std::size_t n = config.parameters.size();
-    links_.resize(n);
-    history_.resize(n);
     publishers_.resize(n);
     open_ports(options.open_devices);
     channels_.reserve(n);
     for (std::size_t i = 0; i < n; ++i) {
         const auto& p = config.parameters[i];
-        if (!p.model.empty()) {
-            auto [model, output] = models_.find(p.model);
-            if (!model) throw ConfigError(p.file, p.model_line, "no sensor output '" + p.model + "' (" + models_.known_outputs() + ")");
-            links_[i] = {model, output};
-        }
         Intervals intervals;
         if (p.source) {
             BusPort& port = port_of(*p.source);
             intervals = port.bind_input(i, p, *p.source);
             if (intervals.wall_clock) intervals.min_s *= speed_, intervals.max_s *= speed_;
             if (port.emulated()) {
-                if (!links_[i].model)
+                if (!refs_->link(i).model)
                     throw ConfigError(p.file, p.line, "parameter '" + p.name + "' is on an emulated bus: it needs a model");
                 const double period = intervals.emulate_every_tick ? 0.0
                                       : intervals.max_s > 0    ? 0.5 * (intervals.min_s + intervals.max_s)
@@ -145,19 +139,8 @@ double Engine::clock_s() const {
     return now_s_ + std::clamp(since_tick, 0.0, model_dt_s_);
 }
 
-ReferenceValue Engine::model_reference(std::size_t parameter) const {
-    const ModelLink& link = links_[parameter];
-    if (!link.model) return {0, std::numeric_limits<double>::infinity(), false};
-    const auto r = link.model->reference(link.output);
-    return {r.expected, r.sigma, link.model->available(link.output)};
-}
-
-ReferenceValue Engine::reference(std::size_t parameter, double t_s) const {
-    return history_[parameter].at(t_s, config_->parameters[parameter].circular);
-}
-
 void Engine::on_measurement(std::size_t parameter, const Measurement& m) {
-    const Decision d = channels_[parameter].on_measurement(m, reference(parameter, m.t_s), events_, parameter);
+    const Decision d = channels_[parameter].on_measurement(m, refs_->at(parameter, m.t_s), events_, parameter);
     publish(parameter, d);
     if (observers_.empty()) return;
     const Channel& c = channels_[parameter];
@@ -197,15 +180,6 @@ void Engine::publish(std::size_t parameter, const Decision& d) {
     for (BusPort* port : publishers_[parameter]) port->publish(parameter, d, health);
 }
 
-void Engine::step_models(double t_s) {
-    const double dt = t_s - models_t_s_;
-    models_.state = models_.truth->at(t_s);
-    for (auto& s : models_.sensors) s.model->step(models_.state, dt);
-    for (std::size_t i = 0; i < history_.size(); ++i) history_[i].push(t_s, model_reference(i));
-    models_t_s_ = t_s;
-    ++model_steps_;
-}
-
 bool Engine::emulated_words_in_flight() const {
     for (const auto& port : ports_)
         if (port->emulated() && port->in_flight() > 0) return true;
@@ -218,7 +192,7 @@ void Engine::emulate_sensors() {
         e.next_s += e.period_s;
         if (e.next_s < now_s_) e.next_s = now_s_ + e.period_s;  // fell behind: skip, never burst
         const auto& key = config_->parameters[e.parameter].model;
-        const ModelLink& link = links_[e.parameter];
+        const ModelLink& link = refs_->link(e.parameter);
         if (!link.model->available(link.output)) continue;
         const auto value = campaign_->apply(key, now_s_, link.model->realisation(link.output));
         if (!value) continue;  // dropout
@@ -236,12 +210,12 @@ void Engine::model_tick(std::uint64_t expirations) {
     }
     // Real time (speed 1) catches up on missed ticks; faster-than-real-time simulation slips instead.
     const std::uint64_t steps = speed_ == 1.0 ? std::min<std::uint64_t>(expirations, 100) : 1;
-    for (std::uint64_t i = 0; i < steps; ++i) step_models(models_t_s_ + model_dt_s_);
-    now_s_ = models_t_s_;
+    for (std::uint64_t i = 0; i < steps; ++i) refs_->step(refs_->t_s() + model_dt_s_);
+    now_s_ = refs_->t_s();
     tick_ns_ = monotonic_ns();
     emulate_sensors();
     for (std::size_t i = 0; i < channels_.size(); ++i)
-        if (auto d = channels_[i].on_tick(now_s_, reference(i, now_s_), events_, i)) publish(i, *d);
+        if (auto d = channels_[i].on_tick(now_s_, refs_->at(i, now_s_), events_, i)) publish(i, *d);
     if (!observers_.empty()) {
         report_events();
         report_faults();
@@ -267,8 +241,7 @@ void Engine::run() {
     });
     if (!config_->bench.control_socket.empty())
         control_ = std::make_unique<ControlServer>(config_->bench.control_socket, *this, loop_);
-    tick_ns_ = monotonic_ns();
-    step_models(0.0);
+    tick_ns_ = monotonic_ns();  // the references stand at t = 0 since construction
     const auto tick_ns = static_cast<std::int64_t>(model_dt_s_ / speed_ * 1e9);
     loop_.every(std::max<std::int64_t>(tick_ns, 100'000), [this](std::uint64_t n) { model_tick(n); });
     if (status_printer_) {

@@ -18,7 +18,7 @@
 #include "bridge/engine/model_set.hpp"
 #include "bridge/engine/modbus_port.hpp"
 #include "bridge/engine/observer.hpp"
-#include "bridge/engine/reference_history.hpp"
+#include "bridge/engine/references.hpp"
 
 namespace hilgate::engine {
 
@@ -27,12 +27,6 @@ struct RunOptions {
     double duration_s = -1;    // overrides [bench] duration_s when >= 0
     double speed = -1;         // overrides [bench] speed when > 0
     bool open_devices = true;  // false: build and check everything, open nothing (hilgate check)
-};
-
-// A parameter's link to the sensor model output that is its reference.
-struct ModelLink {
-    models::SensorModel* model = nullptr;
-    std::size_t output = 0;
 };
 
 class Engine final : private PortHost {
@@ -61,7 +55,7 @@ public:
     Campaign& campaign_for_control() { return *campaign_; }
     bool interrupted() const { return loop_.stopped_by_signal(); }
     std::uint64_t late_ticks() const { return late_ticks_; }
-    std::uint64_t model_steps() const { return model_steps_; }
+    std::uint64_t model_steps() const { return refs_->steps(); }
     std::uint64_t held_ticks() const { return held_ticks_; }  // ticks that waited for emulated words in flight
 
 private:
@@ -80,33 +74,28 @@ private:
 
     void open_ports(bool open_devices);
     BusPort& port_of(const config::Binding& b) const;
-    ReferenceValue model_reference(std::size_t parameter) const;  // now, from the model
-    ReferenceValue reference(std::size_t parameter, double t_s) const;  // at a capture time, from the history
     void publish(std::size_t parameter, const Decision& d);
     void report_events();
     void report_faults();
     void model_tick(std::uint64_t expirations);
     bool emulated_words_in_flight() const;
-    void step_models(double t_s);
     void emulate_sensors();
 
     const config::BridgeConfig* config_;
     RunOptions options_;
     EventLoop loop_;
-    ModelSet models_;
+    std::unique_ptr<References> refs_;
     std::unique_ptr<Campaign> campaign_;
     std::vector<Channel> channels_;
-    std::vector<ModelLink> links_;
-    std::vector<ReferenceHistory> history_;
     std::vector<std::unique_ptr<BusPort>> ports_;
     std::vector<A429Port*> a429_;
     std::vector<ModbusServerPort*> modbus_;
     std::vector<std::vector<BusPort*>> publishers_;  // per parameter
     std::vector<Emulated> emulated_;
     std::vector<HealthEvent> events_;
-    double speed_ = 1, duration_s_ = 0, model_dt_s_ = 0.01, now_s_ = 0, models_t_s_ = 0;
+    double speed_ = 1, duration_s_ = 0, model_dt_s_ = 0.01, now_s_ = 0;
     std::int64_t tick_ns_ = 0;
-    std::uint64_t late_ticks_ = 0, model_steps_ = 0, held_ticks_ = 0;
+    std::uint64_t late_ticks_ = 0, held_ticks_ = 0;
     std::function<void()> status_printer_;
     std::vector<RunObserver*> observers_;
     std::unique_ptr<class ControlServer> control_;

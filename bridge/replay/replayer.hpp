@@ -13,7 +13,7 @@
 #include "bridge/engine/channel.hpp"
 #include "bridge/engine/model_set.hpp"
 #include "bridge/engine/observer.hpp"
-#include "bridge/engine/reference_history.hpp"
+#include "bridge/engine/references.hpp"
 #include "bridge/engine/summary.hpp"
 #include "bridge/replay/recorded_stream.hpp"
 
@@ -35,30 +35,26 @@ public:
     const std::vector<engine::Channel>& channels() const { return channels_; }
     const std::vector<engine::HealthEvent>& events() const { return events_; }
     const std::vector<engine::FaultWindow>& windows() const { return windows_; }
-    double now_s() const { return models_t_s_; }
-    std::uint64_t model_steps() const { return model_steps_; }
+    double now_s() const { return refs_.t_s(); }
+    std::uint64_t model_steps() const { return refs_.steps(); }
     std::uint64_t samples() const { return samples_; }
     std::uint64_t skipped() const { return skipped_; }
 
 private:
     void step_to(double t_s);
-    void step_models(double t_s);
     void report_events();
-    engine::ReferenceValue model_reference(std::size_t parameter) const;
 
     const config::BridgeConfig* config_;
-    engine::ModelSet models_;
+    engine::References refs_;
     RecordedStreams streams_;
     std::vector<engine::Channel> channels_;
-    std::vector<std::pair<models::SensorModel*, std::size_t>> links_;
-    std::vector<engine::ReferenceHistory> history_;
     std::vector<engine::FaultWindow> windows_;
     std::vector<bool> fault_active_;
     std::vector<engine::HealthEvent> events_;
     std::vector<engine::RunObserver*> observers_;
     std::size_t events_reported_ = 0;
-    double model_dt_s_ = 0.01, models_t_s_ = 0;
-    std::uint64_t model_steps_ = 0, samples_ = 0, skipped_ = 0;
+    double model_dt_s_ = 0.01;
+    std::uint64_t samples_ = 0, skipped_ = 0;
 };
 
 }  // namespace hilgate::replay

@@ -12,3 +12,9 @@ foreach(script ${HILGATE_INTEGRATION_TESTS})
     ENVIRONMENT "HILGATE=$<TARGET_FILE:hilgate>;HILGATE_SOURCE_DIR=${PROJECT_SOURCE_DIR};HILGATE_BUILD_DIR=${CMAKE_BINARY_DIR}"
     TIMEOUT 300)
 endforeach()
+# `hilgate demo` uses fixed paths (/tmp/hilgate-demo) and ports (15020, 15021): one demo at a time.
+foreach(name demo_test rss_test)
+  if(TEST integration.${name})
+    set_tests_properties(integration.${name} PROPERTIES RESOURCE_LOCK hilgate-demo)
+  endif()
+endforeach()

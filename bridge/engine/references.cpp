@@ -1,0 +1,46 @@
+#include "bridge/engine/references.hpp"
+
+#include <limits>
+
+#include "bridge/config/config_error.hpp"
+
+namespace hilgate::engine {
+
+References::References(ModelSet models, const config::BridgeConfig& config)
+    : config_(&config), models_(std::move(models)) {
+    const std::size_t n = config.parameters.size();
+    links_.resize(n);
+    history_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto& p = config.parameters[i];
+        if (p.model.empty()) continue;
+        auto [model, output] = models_.find(p.model);
+        if (!model)
+            throw config::ConfigError(p.file, p.model_line,
+                                      "no sensor output '" + p.model + "' (" + models_.known_outputs() + ")");
+        links_[i] = {model, output};
+    }
+    step(0.0);
+}
+
+ReferenceValue References::now(std::size_t parameter) const {
+    const ModelLink& link = links_[parameter];
+    if (!link.model) return {0, std::numeric_limits<double>::infinity(), false};
+    const auto r = link.model->reference(link.output);
+    return {r.expected, r.sigma, link.model->available(link.output)};
+}
+
+ReferenceValue References::at(std::size_t parameter, double t_s) const {
+    return history_[parameter].at(t_s, config_->parameters[parameter].circular);
+}
+
+void References::step(double t_s) {
+    const double dt = t_s - t_s_;
+    models_.state = models_.truth->at(t_s);
+    for (auto& s : models_.sensors) s.model->step(models_.state, dt);
+    for (std::size_t i = 0; i < history_.size(); ++i) history_[i].push(t_s, now(i));
+    t_s_ = t_s;
+    ++steps_;
+}
+
+}  // namespace hilgate::engine

@@ -1,0 +1,45 @@
+#pragma once
+// The reference side of a run, shared by the live engine and replay: the truth and the sensor models stepped
+// on the model tick, each parameter's link to the model output that is its reference, and a short history of
+// references per parameter so that a sample is compared with the reference at its capture time.
+#include <cstdint>
+#include <vector>
+
+#include "bridge/config/bridge_config.hpp"
+#include "bridge/engine/channel.hpp"
+#include "bridge/engine/model_set.hpp"
+#include "bridge/engine/reference_history.hpp"
+
+namespace hilgate::engine {
+
+// A parameter's link to the sensor model output that is its reference (none: no model named).
+struct ModelLink {
+    models::SensorModel* model = nullptr;
+    std::size_t output = 0;
+};
+
+class References {
+public:
+    // Links every parameter's `model`; an unknown output is a ConfigError at its line. Steps to t = 0.
+    References(ModelSet models, const config::BridgeConfig& config);
+
+    void step(double t_s);  // truth and every sensor to t_s, then each parameter's reference into its history
+    ReferenceValue at(std::size_t parameter, double t_s) const;  // interpolated at a capture time
+    const ModelLink& link(std::size_t parameter) const { return links_[parameter]; }
+    ModelSet& models() { return models_; }
+    const ModelSet& models() const { return models_; }
+    double t_s() const { return t_s_; }
+    std::uint64_t steps() const { return steps_; }
+
+private:
+    ReferenceValue now(std::size_t parameter) const;
+
+    const config::BridgeConfig* config_;
+    ModelSet models_;
+    std::vector<ModelLink> links_;
+    std::vector<ReferenceHistory> history_;
+    double t_s_ = 0;
+    std::uint64_t steps_ = 0;
+};
+
+}  // namespace hilgate::engine
