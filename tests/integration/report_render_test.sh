@@ -51,15 +51,21 @@ assert float(list(csv.DictReader(open(f"{work}/csv/samples.csv")))[0]["measured"
 labels = dict(db.execute("SELECT name, source_label FROM parameters"))
 per = sum(len(list(csv.reader(open(f"{work}/csv/samples/{name}.csv")))) - 1 for name in labels)
 assert per == db.execute("SELECT count(*) FROM samples").fetchone()[0]
+# The record holds every raw ARINC-429 word in and out: the export lists those, with their bus and direction.
 words = [l.split() for l in open(f"{work}/words.txt") if not l.startswith("#")]
-assert len(words) == db.execute("SELECT count(*) FROM samples").fetchone()[0]
-for t, bus, label, sdi, ssm, word, name in words:
+raw = db.execute("SELECT count(*) FROM frames WHERE kind = 0").fetchone()[0]
+assert raw > 0 and len(words) == raw, (len(words), raw)
+buses = {r[0] for r in db.execute("SELECT name FROM buses WHERE kind = 'a429'")}
+ins = db.execute("SELECT count(*) FROM frames WHERE kind = 0 AND direction = 0").fetchone()[0]
+assert sum(1 for w in words if w[2] == "in") == ins
+for t, bus, direction, label, sdi, ssm, word in words:
     w = int(word, 16)
     low = w & 0xFF
     rev = int(f"{low:08b}"[::-1], 2)          # wire order: the label's MSB is bit 0
-    assert f"{rev:03o}" == label == labels[name], (word, label, name)
+    assert f"{rev:03o}" == label and bus in buses and direction in ("in", "out"), (word, label, bus)
     assert int(ssm) == (w >> 29) & 3 and int(sdi) == (w >> 8) & 3
-    assert bin(w).count("1") % 2 == 1 or True  # parity faults may be injected: not asserted here
+source_labels = set(labels.values())
+assert all(w[3] in source_labels for w in words if w[2] == "in"), "a word in with no bound label"
 PY
 
 # Bad input: exit 2 with one line.
