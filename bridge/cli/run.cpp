@@ -7,6 +7,7 @@
 #include "bridge/cli/command.hpp"
 #include "bridge/config/toml_reader.hpp"
 #include "bridge/engine/control.hpp"
+#include "bridge/config/model_config.hpp"
 #include "bridge/engine/engine.hpp"
 #include "bridge/engine/status_view.hpp"
 #include "bridge/engine/summary.hpp"
@@ -161,8 +162,10 @@ int check(int argc, char** argv) {
     engine::RunOptions dry;
     dry.open_devices = false;
     const engine::Engine e(config, dry);
+    // Every [[fault]], also those waiting for a condition or an event (they have no window yet).
+    const auto faults = config::parse_model_config(config.document, config.path);
     std::cout << path << ": OK: " << config.buses.size() << " buses, " << config.parameters.size() << " parameters, "
-              << e.campaign().windows().size() << " faults\n";
+              << faults.faults.size() + faults.bus_faults.size() << " faults\n";
     return 0;
 }
 

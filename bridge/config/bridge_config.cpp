@@ -12,6 +12,7 @@ std::string_view to_string(BusKind k) {
         case BusKind::can: return "can";
         case BusKind::modbus_server: return "modbus-server";
         case BusKind::modbus_client: return "modbus-client";
+        case BusKind::gpio: return "gpio";
     }
     return "?";
 }
@@ -70,13 +71,14 @@ BusConfig parse_bus(const toml::table& t) {
     else if (kind == "can") b.kind = BusKind::can;
     else if (kind == "modbus-server") b.kind = BusKind::modbus_server;
     else if (kind == "modbus-client") b.kind = BusKind::modbus_client;
-    else fail_at(*t.get("kind"), "bus kind '" + kind + "' is not a429, can, modbus-server or modbus-client");
+    else if (kind == "gpio") b.kind = BusKind::gpio;
+    else fail_at(*t.get("kind"), "bus kind '" + kind + "' is not a429, can, modbus-server, modbus-client or gpio");
     if (b.kind != BusKind::a429) {
         b.emulate = get<bool>(t, "emulate").value_or(false);
         b.readback = get<bool>(t, "readback").value_or(false);
         if (b.readback && b.kind != BusKind::can) fail_at(*t.get("readback"), "readback = true is for a429 and can buses");
-        if (b.emulate && b.kind == BusKind::modbus_server)
-            fail_at(*t.get("emulate"), "a modbus-server bus republishes; emulate a device with kind = \"modbus-client\"");
+        if (b.emulate && (b.kind == BusKind::modbus_server || b.kind == BusKind::gpio))
+            fail_at(*t.get("emulate"), "emulate = true is for a429, can and modbus-client buses");
         for (const auto& [key, node] : t) {
             const auto k = key.str();
             if (k != "name" && k != "kind" && k != "emulate" && k != "readback") b.extra.insert(key, node);  // read by that bus's adapter

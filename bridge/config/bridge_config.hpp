@@ -12,7 +12,7 @@
 
 namespace hilgate::config {
 
-enum class BusKind : std::uint8_t { a429, can, modbus_server, modbus_client };
+enum class BusKind : std::uint8_t { a429, can, modbus_server, modbus_client, gpio };
 std::string_view to_string(BusKind k);
 
 // Where a bus's bytes or frames come from. A serial port, or a virtual bus (pty) hilgate creates, or for CAN

@@ -24,6 +24,7 @@ public:
     virtual void on_measurement(std::size_t parameter, const Measurement& m) = 0;
     virtual bool wants_frames() const = 0;  // someone records raw frames: fill a FrameRecord
     virtual void on_frame(const FrameRecord& f) = 0;
+    virtual void on_event(std::string_view name) = 0;  // a named event (a GPIO edge): starts event-triggered faults
 
 protected:
     ~PortHost() = default;
@@ -67,6 +68,8 @@ public:
     virtual void publish(std::size_t parameter, const Decision& d, validate::Health health) = 0;
     // Writes what publish() / emulate() buffered during this turn of the event loop (one write per port).
     virtual void flush() {}
+    // A fault of the campaign became active / inactive (GPIO outputs follow faults by name or target).
+    virtual void on_fault(std::string_view /*name*/, std::string_view /*target*/, bool /*active*/) {}
 
     // Emulation: the port plays the sensors itself (a virtual converter, CAN node, Modbus device).
     bool emulated() const { return bus_->emulate; }

@@ -29,6 +29,8 @@ public:
     virtual std::vector<FaultWindow> windows() const = 0;
     // Changes whenever windows() would: a fault injected or cleared, a trigger fired (cache windows() on it).
     virtual std::uint64_t revision() const = 0;
+    // A named event (a GPIO trigger, a command) at t_s: starts the faults whose trigger is that event.
+    virtual void notify_event(std::string_view name, double t_s) = 0;
     // Named values for condition triggers ("truth.height_m", "<sensor>.<output>").
     virtual void set_lookup(models::ValueLookup lookup) = 0;
     // Run-time control (hilgate ctl): faults parsed with the same rules as [[fault]], and their removal.

@@ -11,6 +11,7 @@
 #include "bridge/config/toml_reader.hpp"
 #include "bridge/engine/can_port.hpp"
 #include "bridge/engine/control.hpp"
+#include "bridge/engine/gpio_port.hpp"
 #include "bridge/engine/modbus_client_port.hpp"
 #include "bridge/engine/model_setup.hpp"
 
@@ -57,7 +58,7 @@ Engine::Engine(const config::BridgeConfig& config, RunOptions options)
 
     const std::size_t n = config.parameters.size();
     publishers_.resize(n);
-    open_ports(options.open_devices);
+    open_ports(options);
     channels_.reserve(n);
     for (std::size_t i = 0; i < n; ++i) {
         const auto& p = config.parameters[i];
@@ -87,7 +88,8 @@ Engine::Engine(const config::BridgeConfig& config, RunOptions options)
     if (post_fd_ < 0) throw std::runtime_error("eventfd failed");
 }
 
-void Engine::open_ports(bool open_devices) {
+void Engine::open_ports(const RunOptions& options) {
+    const bool open_devices = options.open_devices;
     for (const auto& bus : config_->buses) {
         const auto index = static_cast<std::uint16_t>(ports_.size());
         switch (bus.kind) {
@@ -106,6 +108,9 @@ void Engine::open_ports(bool open_devices) {
             case config::BusKind::can: ports_.push_back(std::make_unique<CanPort>(bus, index, open_devices)); break;
             case config::BusKind::modbus_client:
                 ports_.push_back(std::make_unique<ModbusClientPort>(bus, index, open_devices));
+                break;
+            case config::BusKind::gpio:
+                ports_.push_back(std::make_unique<GpioPort>(bus, index, open_devices, options.gpio_backend));
                 break;
         }
     }
@@ -156,6 +161,8 @@ void Engine::report_events() {
         for (auto* o : observers_) o->on_health(events_[events_reported_]);
 }
 
+void Engine::on_event(std::string_view name) { campaign_->notify_event(name, clock_s()); }
+
 void Engine::on_frame(const FrameRecord& f) {
     for (auto* o : observers_) o->on_frame(f);
 }
@@ -172,6 +179,7 @@ void Engine::report_faults() {
         if (active == fault_active_[i]) continue;
         fault_active_[i] = active;
         for (auto* o : observers_) o->on_fault(windows[i].name, windows[i].target, active, now_s_);
+        for (auto& port : ports_) port->on_fault(windows[i].name, windows[i].target, active);
     }
 }
 
@@ -216,10 +224,8 @@ void Engine::model_tick(std::uint64_t expirations) {
     emulate_sensors();
     for (std::size_t i = 0; i < channels_.size(); ++i)
         if (auto d = channels_[i].on_tick(now_s_, refs_->at(i, now_s_), events_, i)) publish(i, *d);
-    if (!observers_.empty()) {
-        report_events();
-        report_faults();
-    }
+    report_faults();  // observers and GPIO outputs follow the fault edges
+    if (!observers_.empty()) report_events();
     if (duration_s_ > 0 && now_s_ >= duration_s_) loop_.stop();
 }
 

@@ -19,6 +19,7 @@
 #include "bridge/engine/modbus_port.hpp"
 #include "bridge/engine/observer.hpp"
 #include "bridge/engine/references.hpp"
+#include "drivers/gpiod/gpio_backend.hpp"
 
 namespace hilgate::engine {
 
@@ -27,6 +28,7 @@ struct RunOptions {
     double duration_s = -1;    // overrides [bench] duration_s when >= 0
     double speed = -1;         // overrides [bench] speed when > 0
     bool open_devices = true;  // false: build and check everything, open nothing (hilgate check)
+    gpio::GpioBackend* gpio_backend = nullptr;  // null: libgpiod (tests pass a fake backend)
 };
 
 class Engine final : private PortHost {
@@ -71,8 +73,9 @@ private:
     void on_measurement(std::size_t parameter, const Measurement& m) override;
     bool wants_frames() const override { return !observers_.empty(); }
     void on_frame(const FrameRecord& f) override;
+    void on_event(std::string_view name) override;
 
-    void open_ports(bool open_devices);
+    void open_ports(const RunOptions& options);
     BusPort& port_of(const config::Binding& b) const;
     void publish(std::size_t parameter, const Decision& d);
     void report_events();

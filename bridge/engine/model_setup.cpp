@@ -23,6 +23,17 @@ public:
     }
     std::uint64_t revision() const override { return revision_; }
 
+    void notify_event(std::string_view name, double t_s) override {
+        const auto notify = [&](auto& activation_owner, auto&& call) {
+            const bool was = activation_owner.triggered();
+            call();
+            revision_ += was != activation_owner.triggered();
+        };
+        for (auto& t : targets_)
+            for (auto& f : t.faults) notify(f.activation(), [&] { f.notify_event(name, t_s); });
+        for (auto& b : bus_faults_) notify(b.fault.activation, [&] { b.fault.activation.notify_event(name, t_s); });
+    }
+
     std::size_t clear_injected(double t_s) override {
         ++revision_;
         for (auto w : windows_of_injected()) {

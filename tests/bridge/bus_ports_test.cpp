@@ -8,6 +8,8 @@
 
 #include "bridge/config/config_error.hpp"
 #include "bridge/engine/can_port.hpp"
+#include "bridge/engine/gpio_port.hpp"
+#include "bridge/gpio/fake_gpio.hpp"
 #include "bridge/engine/modbus_client_port.hpp"
 #include "drivers/can/loopback.hpp"
 
@@ -25,10 +27,12 @@ struct Host final : PortHost {
     }
     bool wants_frames() const override { return true; }
     void on_frame(const FrameRecord& f) override { frames.push_back(f); }
+    void on_event(std::string_view name) override { events.emplace_back(name); }
     double now_s = 5.0;
     std::vector<std::size_t> parameters;
     std::vector<Measurement> measurements;
     std::vector<FrameRecord> frames;
+    std::vector<std::string> events;
 };
 
 config::BusConfig can_bus(const std::string& interface) {
@@ -200,4 +204,52 @@ TEST_CASE("modbus client port: polls its (emulated) device over TCP and delivers
     CHECK(host.measurements[0].t_s <= 5.0);
     CHECK(port.counters().values_in >= 1);
     CHECK(port.device_counters().ok >= 1);
+}
+
+TEST_CASE("gpio port: an input is a 0/1 source and its trigger an event; an output follows a fault's target") {
+    gpio::FakeGpioBackend fake;
+    fake.add_chip("gpiochip0", "test", {"WOW", "RELAY"});
+    config::BusConfig bus;
+    bus.name = "discretes";
+    bus.kind = config::BusKind::gpio;
+    bus.extra = toml::parse(R"(
+        [[input]]
+        parameter = "wow"
+        line = "gpiochip0:WOW"
+        triggers = { touchdown = "rising" }
+        [[output]]
+        name = "adc_power"
+        line = "gpiochip0:RELAY"
+        rest = 1
+        follow_faults = ["baro.altitude_m"]
+    )");
+    GpioPort port(bus, 0, true, &fake);
+    config::ParameterConfig p;
+    config::Binding b;
+    b.bus = "discretes";
+    b.spec = toml::table{{"input", "wow"}};
+    port.bind_input(2, p, b);
+    b.spec = toml::table{{"input", "nose_gear"}};
+    CHECK_THROWS_AS(port.bind_input(3, p, b), config::ConfigError);
+    port.start();
+    EventLoop loop;
+    Host host;
+    port.attach(loop, host);
+    REQUIRE(host.measurements.size() == 1);  // the level at start
+    CHECK(host.parameters[0] == 2);
+    CHECK(host.measurements[0].value == 0);
+
+    gpio::MonotonicClock clock;
+    fake.drive("gpiochip0", 0, 1, clock.now());  // weight on wheels
+    run_until(loop, [&] { return host.measurements.size() >= 2; });
+    REQUIRE(host.measurements.size() == 2);
+    CHECK(host.measurements[1].value == 1);
+    REQUIRE(host.events.size() == 1);
+    CHECK(host.events[0] == "touchdown");
+
+    CHECK(fake.line("gpiochip0", 1).physical == 1);  // at rest
+    port.on_fault("drift baro.altitude_m", "baro.altitude_m", true);
+    CHECK(fake.line("gpiochip0", 1).physical == 0);  // the relay cuts the sensor while its fault is active
+    port.on_fault("drift baro.altitude_m", "baro.altitude_m", false);
+    CHECK(fake.line("gpiochip0", 1).physical == 1);
 }

@@ -5,6 +5,7 @@
 
 #include "bridge/engine/a429_port.hpp"
 #include "bridge/engine/reference_history.hpp"
+#include "bridge/engine/model_setup.hpp"
 #include "bridge/engine/summary.hpp"
 
 using namespace hilgate;
@@ -109,4 +110,35 @@ TEST_CASE("summary: detection times, misses and false alarms") {
     // A fault on an output no parameter validates cannot pass as detected.
     s = summarise({{"x", "nobody.out", "bias", 1, 2}}, {}, models, names, 400, 10);
     CHECK_FALSE(s.passed());
+}
+
+TEST_CASE("campaign: a named event (a GPIO trigger) starts the faults waiting for it, relative to its time") {
+    const auto config = config::parse_bridge_config(toml::parse(R"(
+        [[sensor]]
+        name = "baro"
+        type = "baro_altimeter"
+        [[fault]]
+        target = "baro.altitude_m"
+        type = "bias"
+        value = 50
+        event = "touchdown"
+        start_s = 2
+        end_s = 12
+    )"),
+                                                    "events.toml");
+    auto setup = build_models(config);
+    Campaign& c = *setup.campaign;
+    CHECK(c.windows().empty());  // not triggered yet: no window
+    CHECK(*c.apply("baro.altitude_m", 5.0, 100.0) == 100.0);
+    const auto before = c.revision();
+    c.notify_event("liftoff", 6.0);  // another event: nothing
+    CHECK(c.windows().empty());
+    c.notify_event("touchdown", 10.0);
+    CHECK(c.revision() != before);
+    const auto w = c.windows();
+    REQUIRE(w.size() == 1);
+    CHECK(w[0].start_s == doctest::Approx(12.0));
+    CHECK(w[0].end_s == doctest::Approx(22.0));
+    CHECK(*c.apply("baro.altitude_m", 11.0, 100.0) == 100.0);
+    CHECK(*c.apply("baro.altitude_m", 13.0, 100.0) == doctest::Approx(150.0));
 }
