@@ -6,7 +6,6 @@
 namespace hilgate::models {
 namespace {
 
-constexpr int kLayers = detail::ZigguratTables::kLayers;
 constexpr double kR = 3.442619855899;  // start of the tail for 128 layers
 constexpr double kArea = 9.91256303526217e-3;
 

@@ -11,7 +11,6 @@ namespace hilgate::models {
 Channel::Channel(ChannelErrors errors, ChannelDynamics dynamics, Wrap wrap, std::uint64_t seed)
     : errors_(errors),
       dynamics_(dynamics),
-      wrap_(wrap),
       rng_(seed),
       bias_(errors.bias_sigma, errors.bias_interval_s),
       bias_rel_(errors.bias_percent / 100.0, errors.bias_interval_s),

@@ -58,7 +58,6 @@ class Channel {
     double emit(double truth, double constant, double slow, double noise_sigma);
     ChannelErrors errors_;
     ChannelDynamics dynamics_;
-    Wrap wrap_ = Wrap::none;
     Rng rng_;
     RandomConstant bias_, bias_rel_;
     GaussMarkov markov_;
