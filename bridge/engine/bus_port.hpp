@@ -78,6 +78,8 @@ public:
     virtual std::uint64_t in_flight() const { return 0; }
 
     virtual std::string describe() const = 0;  // "cobs on /tmp/hilgate/a429-in (virtual)"
+    // Named counters; the first two are always what the bus received and what it sent (the status line sums
+    // them), the rest what it dropped, refused or found malformed.
     virtual void counters(std::vector<NamedCounter>& out) const = 0;
 
 protected:

@@ -56,17 +56,26 @@ CanPort::CanPort(const config::BusConfig& bus, std::uint16_t index, bool open_de
 
 CanPort::~CanPort() = default;
 
+// A node that only sends still gets every frame of the bus queued unless filtered: this filter passes only
+// the one extended id 0x1FFFFFFF (an empty filter set means "everything" in our CanBus interface).
+constexpr can::CanFilter kReceiveAlmostNothing{can::kExtendedIdMask, can::kExtendedIdMask, true};
+
 std::unique_ptr<can::CanBus> CanPort::open_node(bool receive) {
+    auto node = open_transport();
+    if (!receive)
+        if (auto set = node->set_filters(std::span(&kReceiveAlmostNothing, 1)); !set)
+            throw ConfigError(config().file, config().line, "bus '" + config().name + "': filters: " + describe_error(set.error()));
+    return node;
+}
+
+std::unique_ptr<can::CanBus> CanPort::open_transport() {
     const auto& bus = config();
     if (!loopback_) {
         can::SocketCanSettings s;
         s.fd = false;  // CANaerospace is classic CAN
         s.receive_buffer_bytes = receive_buffer_bytes_;
         auto opened = can::SocketCanBus::open(interface_, s);
-        if (opened) {
-            if (!receive) (void)(*opened)->set_filters(std::span<const can::CanFilter>{});
-            return std::move(*opened);
-        }
+        if (opened) return std::move(*opened);
         if (!allow_loopback_ || bus_)
             throw ConfigError(bus.file, bus.line, "bus '" + bus.name + "': " + interface_ + ": " +
                                                       describe_error(opened.error()));
@@ -77,8 +86,8 @@ std::unique_ptr<can::CanBus> CanPort::open_node(bool receive) {
     return std::move(*opened);
 }
 
-CanPort::Bound CanPort::resolve(std::size_t parameter, const config::Binding& b, std::string_view what) const {
-    const bool input = what.find("source") != std::string_view::npos;
+CanPort::Bound CanPort::resolve(std::size_t parameter, const config::Binding& b, bool input) const {
+    const std::string_view what = input ? "a source binding on a can bus" : "a publish binding on a can bus";
     if (input) config::check_keys(b.spec, {"id", "name", "type", "unit", "min_interval_ms", "max_interval_ms"}, what);
     else config::check_keys(b.spec, {"id", "name", "type", "unit"}, what);
     const canas::Parameter* standard = nullptr;
@@ -105,7 +114,7 @@ CanPort::Bound CanPort::resolve(std::size_t parameter, const config::Binding& b,
 }
 
 Intervals CanPort::bind_input(std::size_t parameter, const config::ParameterConfig&, const config::Binding& b) {
-    const Bound bound = resolve(parameter, b, "a source binding on a can bus");
+    const Bound bound = resolve(parameter, b, true);
     if (input_of_id_[bound.id] != 0) throw ConfigError(b.file, b.line, "CAN id " + std::to_string(bound.id) + " is bound twice on this bus");
     inputs_.push_back(bound);
     input_of_id_[bound.id] = static_cast<std::int32_t>(inputs_.size());
@@ -121,15 +130,14 @@ Intervals CanPort::bind_input(std::size_t parameter, const config::ParameterConf
 
 void CanPort::bind_output(std::size_t parameter, const config::ParameterConfig&, const config::Binding& b) {
     if (outputs_by_parameter_.size() <= parameter) outputs_by_parameter_.resize(parameter + 1);
-    outputs_by_parameter_[parameter].push_back(resolve(parameter, b, "a publish binding on a can bus"));
+    outputs_by_parameter_[parameter].push_back(resolve(parameter, b, false));
 }
 
 void CanPort::start() {
     if (!open_) return;
     std::vector<can::CanFilter> filters;
     for (const auto& in : inputs_) filters.push_back({in.id, can::kStandardIdMask, false});
-    // Nothing bound to read: accept nothing rather than everything (a filter no frame passes).
-    if (filters.empty()) filters.push_back({0x7FF, can::kStandardIdMask, true});
+    if (filters.empty()) filters.push_back(kReceiveAlmostNothing);  // nothing bound to read
     if (auto set = bus_->set_filters(filters); !set)
         throw ConfigError(config().file, config().line, "bus '" + config().name + "': filters: " + describe_error(set.error()));
     if (emulated()) far_end_ = open_node(false);

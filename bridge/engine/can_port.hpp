@@ -64,8 +64,9 @@ private:
         canas::DataType type;
         units::Conversion unit;  // bus unit <-> SI
     };
-    Bound resolve(std::size_t parameter, const config::Binding& b, std::string_view what) const;
-    std::unique_ptr<can::CanBus> open_node(bool receive);
+    Bound resolve(std::size_t parameter, const config::Binding& b, bool input) const;
+    std::unique_ptr<can::CanBus> open_node(bool receive);  // receive false: a node that only sends
+    std::unique_ptr<can::CanBus> open_transport();
     void on_readable();
     void on_readback();
     void deliver(const can::CanFrame& f);

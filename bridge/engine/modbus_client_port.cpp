@@ -174,6 +174,7 @@ std::string ModbusClientPort::describe() const {
 void ModbusClientPort::counters(std::vector<NamedCounter>& out) const {
     const auto d = device_counters();
     out.insert(out.end(), {{"values_in", counters_.values_in},
+                           {"writes", counters_.writes},
                            {"failed_polls", counters_.failed_polls},
                            {"polls", d.polls},
                            {"exceptions", d.exceptions},
@@ -181,7 +182,6 @@ void ModbusClientPort::counters(std::vector<NamedCounter>& out) const {
                            {"crc_errors", d.crc_errors},
                            {"reconnects", d.reconnects},
                            {"queue_dropped", d.queue_dropped},
-                           {"writes", counters_.writes},
                            {"write_errors", counters_.write_errors},
                            {"emulated_out", counters_.emulated_out},
                            {"stale", d.stale ? 1u : 0u}});

@@ -66,9 +66,9 @@ modbus::ServerCounters ModbusServerPort::server_counters() const {
 
 void ModbusServerPort::counters(std::vector<NamedCounter>& out) const {
     const auto c = server_counters();
-    out.insert(out.end(), {{"values_set", counters_.values_set},
+    out.insert(out.end(), {{"requests", c.requests},
+                           {"values_set", counters_.values_set},
                            {"set_errors", counters_.set_errors},
-                           {"requests", c.requests},
                            {"exceptions", c.exceptions},
                            {"bad_frames", c.bad_frames},
                            {"clients_now", c.clients_now}});
@@ -76,7 +76,7 @@ void ModbusServerPort::counters(std::vector<NamedCounter>& out) const {
 
 std::string ModbusServerPort::describe() const {
     return "Modbus TCP server on " + bind_ + ":" + std::to_string(server_ ? server_->tcp_port() : port_) + ", " +
-           std::to_string(map_.size()) + " registers entries";
+           std::to_string(map_.size()) + " register entries";
 }
 
 }  // namespace hilgate::engine

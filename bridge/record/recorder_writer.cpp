@@ -11,12 +11,6 @@ namespace hilgate::record {
 
 namespace {
 
-std::int64_t utc_ns() {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(
-               std::chrono::system_clock::now().time_since_epoch())
-        .count();
-}
-
 struct Inserts {
     Statement sample, frame, health, fault;
     explicit Inserts(Database& db)
@@ -135,7 +129,7 @@ void SqliteRecorder::write_end(const RunTotals& totals, const engine::Summary& s
 
     auto meta = db.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES(?, ?)");
     const auto put = [&](std::string_view k, const std::string& v) { meta.bind(1, k).bind(2, v).exec(); };
-    put("finished_utc_ns", std::to_string(utc_ns()));
+    put("finished_utc_ns", std::to_string(engine::realtime_ns()));
     put("end_s", std::to_string(totals.end_s));
     put("interrupted", totals.interrupted ? "1" : "0");
     put("complete", complete ? "1" : "0");

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <thread>
 
+#include "bridge/engine/event_loop.hpp"
 #include "bridge/record/schema.hpp"
 #include "bridge/record/sqlite_db.hpp"
 #include "models/sensors/sensor_model.hpp"
@@ -14,12 +15,6 @@
 namespace hilgate::record {
 
 namespace {
-
-std::int64_t utc_ns() {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(
-               std::chrono::system_clock::now().time_since_epoch())
-        .count();
-}
 
 void copy_name(char (&dst)[96], std::string_view src) {
     const std::size_t n = std::min(src.size(), sizeof dst - 1);
@@ -69,7 +64,7 @@ void write_start(Database& db, const config::BridgeConfig& config) {
     put("bench", config.bench.name);
     put("seed", std::to_string(config.bench.seed));
     put("config_path", config.path);
-    put("started_utc_ns", std::to_string(utc_ns()));
+    put("started_utc_ns", std::to_string(engine::realtime_ns()));
     put("complete", "0");
     std::ostringstream text;
     text << config.document;

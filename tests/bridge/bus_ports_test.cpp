@@ -4,7 +4,11 @@
 
 #include <cmath>
 #include <cstring>
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <sys/epoll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include "bridge/config/config_error.hpp"
 #include "bridge/engine/can_port.hpp"
@@ -68,6 +72,19 @@ can::CanFrame canas_frame(std::uint16_t id, std::uint8_t node, std::uint8_t type
     std::size_t i = 4;
     for (auto d : data) f.data[i++] = d;
     return f;
+}
+
+// A TCP port nothing listens on now (the kernel picks it), so parallel tests do not collide.
+int free_tcp_port() {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t len = sizeof a;
+    ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+    ::close(fd);
+    return ntohs(a.sin_port);
 }
 
 // Runs a loop until `done` or about one second.
@@ -181,7 +198,7 @@ TEST_CASE("modbus client port: polls its (emulated) device over TCP and delivers
     bus.kind = config::BusKind::modbus_client;
     bus.emulate = true;
     bus.extra.insert("host", "127.0.0.1");
-    bus.extra.insert("port", 15931);
+    bus.extra.insert("port", free_tcp_port());
     bus.extra.insert("period_ms", 10);
     ModbusClientPort port(bus, 0, true);
     config::ParameterConfig p;
