@@ -31,7 +31,7 @@ class FirstOrderLag {
     double step(double u, double dt_s) {
         if (!primed_) reset(u);
         update(dt_s);
-        y_ = a_ * y_ + (1.0 - a_) * u;
+        y_ = a_ * y_ + one_minus_a_ * u;
         return y_;
     }
 
@@ -40,10 +40,12 @@ class FirstOrderLag {
         if (dt_s == cached_dt_) return;
         cached_dt_ = dt_s;
         a_ = t_ > 0.0 ? std::exp(-dt_s / t_) : 0.0;
+        one_minus_a_ = 1.0 - a_;
     }
     double t_ = 0.0;
     double y_ = 0.0;
     double a_ = 0.0;
+    double one_minus_a_ = 1.0;
     double cached_dt_ = -1.0;
     bool primed_ = false;
 };

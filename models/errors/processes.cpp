@@ -4,7 +4,7 @@ namespace hilgate::models {
 
 void RandomConstant::redraw(Rng& rng) {
     value_ = rng.normal(sigma_);
-    drawn_ = true;
+    pending_ = false;
     if (interval_s_ > 0.0 && age_s_ >= interval_s_) age_s_ = std::fmod(age_s_, interval_s_);
 }
 

@@ -2,6 +2,7 @@
 // Error processes of the seed's sensor models. Each one is stepped with the step size dt_s and returns its
 // current value; all are exact discretisations of their continuous definitions.
 #include <cmath>
+#include <limits>
 
 #include "models/errors/rng.hpp"
 
@@ -11,23 +12,30 @@ namespace hilgate::models {
 class RandomConstant {
   public:
     RandomConstant() = default;
-    RandomConstant(double sigma, double interval_s) : sigma_(sigma), interval_s_(interval_s) {}
+    RandomConstant(double sigma, double interval_s)
+        : sigma_(sigma),
+          interval_s_(interval_s),
+          due_s_(sigma > 0.0 && interval_s > 0.0 ? interval_s : kNever),
+          pending_(sigma > 0.0) {}
     double sigma() const { return sigma_; }
     double value() const { return value_; }
-    // One rarely taken branch: whether a sigma is zero differs from channel to channel and mispredicts.
+    // Draws when sigma > 0 and (not drawn yet, or interval_s > 0 and the age reached it), in one rarely
+    // taken branch (whether a sigma is zero differs from channel to channel and would mispredict).
     double step(double dt_s, Rng& rng) {
         age_s_ += dt_s;
-        if ((sigma_ > 0.0) & ((!drawn_) | ((interval_s_ > 0.0) & (age_s_ >= interval_s_)))) redraw(rng);
+        if ((age_s_ >= due_s_) | pending_) redraw(rng);
         return value_;
     }
 
   private:
+    static constexpr double kNever = std::numeric_limits<double>::quiet_NaN();  // no age is >= NaN
     void redraw(Rng& rng);
     double sigma_ = 0.0;
     double interval_s_ = 0.0;
     double age_s_ = 0.0;
     double value_ = 0.0;
-    bool drawn_ = false;
+    double due_s_ = kNever;  // the age of the next redraw
+    bool pending_ = false;   // sigma > 0 and not drawn yet
 };
 
 // White noise of a given standard deviation per sample.

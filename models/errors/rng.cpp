@@ -49,7 +49,7 @@ double Rng::normal_tail(bool negative) {
 // A draw outside its layer's rectangle: the base layer's tail, or the wedge test; a rejected draw starts
 // over.
 double Rng::normal_outside(std::uint64_t bits) {
-    const auto& t = detail::ziggurat_tables();
+    const auto& t = *tables_;
     for (;;) {
         const int layer = static_cast<int>(bits & 0x7F);
         const bool negative = (bits & 0x80) != 0;

@@ -66,7 +66,7 @@ class Rng {
     // Standard normal (ziggurat, 128 layers, Marsaglia & Tsang 2000). The rectangle test (~99 % of draws) is
     // inline; wedges and the tail are out of line.
     double normal() {
-        const auto& t = detail::ziggurat_tables();
+        const auto& t = *tables_;
         const std::uint64_t bits = next_u64();
         const unsigned layer = static_cast<unsigned>(bits & 0x7F);
         const std::uint64_t magnitude = bits >> 11;  // 53 bits
@@ -84,6 +84,8 @@ class Rng {
     double normal_outside(std::uint64_t bits);
     double normal_tail(bool negative);
     std::uint64_t s_[4]{};
+    // Held, so a draw does not test the function-local static's guard.
+    const detail::ZigguratTables* tables_ = &detail::ziggurat_tables();
 };
 
 }  // namespace hilgate::models

@@ -7,6 +7,7 @@
 #include "models/errors/processes.hpp"
 #include "models/sensors/channel.hpp"
 #include "models/sensors/factories.hpp"
+#include "models/truth/memo.hpp"
 
 namespace hilgate::models {
 namespace {
@@ -58,8 +59,9 @@ class HeadingSystem final : public SensorModel {
             ((wgs84::prime_vertical_radius_from_sin_m(sin_lat) + s.height_m) * s.ecef_to_ned[2]);
         const double methodical =
             heading::methodical_rate_from_sin_radps(sin_lat, lon_rate, sin_compensator_lat_);
+        // heading::cardan_error_rad, its arc tangent remembered: heading and roll hold outside turns.
         const double cardan =
-            heading::cardan_error_rad(s.heading_rad, s.sin_heading, s.cos_heading, s.cos_roll);
+            wgs84::wrap_pi(cardan_atan_(s.sin_heading * s.cos_roll, s.cos_heading) - s.heading_rad);
         const double drift = drift_const_ + drift_markov_.step(dt_s, rng_);
         if (started_) {
             elapsed_s_ += dt_s;
@@ -109,6 +111,7 @@ class HeadingSystem final : public SensorModel {
     GaussMarkov drift_markov_;
     double tc_, limit_, smb_;
     GaussMarkov mag_markov_;
+    Memo2<atan2_rad> cardan_atan_;
     double initial_ = 0.0, drift_const_ = 0.0, mag_bias_ = 0.0, error_ = 0.0, ref_error_ = 0.0;
     double elapsed_s_ = 0.0, expected_deg_ = 0.0, output_deg_ = 0.0;
     bool started_ = false;

@@ -133,8 +133,9 @@ FlightProfile::FlightProfile(ProfileSettings settings, std::vector<Segment> segm
     north_scale_ = wgs84::meridian_radius_m(origin_.lat_rad);
     east_scale_ = wgs84::prime_vertical_radius_m(origin_.lat_rad) * std::cos(origin_.lat_rad);
     Node first{origin_.lat_rad, origin_.lon_rad, 0.0, 0.0, settings_.field_elevation_m, 0.0, 0.0};
-    ground_velocity(kinematics(0.0), first.v_n, first.v_e);
-    first.h = kinematics(0.0).h;
+    const Kinematics start = kinematics(0.0, mid_heading_);
+    ground_velocity(start, first.v_n, first.v_e);
+    first.h = start.h;
     // One node per second for the whole flight and ten minutes of hold after it: no allocation on the model
     // tick of a run (past that the vector grows, amortised, ~70 bytes per second of hold).
     nodes_.reserve(static_cast<std::size_t>((duration_s_ + 600.0) / kNodeStep_s) + 2);
@@ -162,7 +163,7 @@ FlightProfile::Node FlightProfile::with_radii(Node n) {
     return n;
 }
 
-FlightProfile::Kinematics FlightProfile::kinematics(double t_s) const {
+FlightProfile::Kinematics FlightProfile::kinematics(double t_s, SinCosMemo& psi) {
     const std::size_t i = segment_at(t_s);
     const double tau = t_s - starts_[i];
     const auto v = command(speed_, i, tau), vs = command(vertical_, i, tau), turn = command(turn_, i, tau);
@@ -178,8 +179,9 @@ FlightProfile::Kinematics FlightProfile::kinematics(double t_s) const {
     k.air = air.value;
     k.air_dot = air.rate;
     k.h = settings_.field_elevation_m + vs.integral;
-    k.cos_psi = std::cos(k.psi);
-    k.sin_psi = std::sin(k.psi);
+    psi.update(k.psi);
+    k.cos_psi = psi.cos();
+    k.sin_psi = psi.sin();
     return k;
 }
 
@@ -192,10 +194,9 @@ void FlightProfile::ground_velocity(const Kinematics& k, double& v_n, double& v_
 
 // Simpson's rule on the velocity over [t0, t1] (<= 1 s) from a node whose velocity is known; radii from the
 // start of the interval. Returns the node at t1 with its velocity.
-FlightProfile::Node FlightProfile::advance(const Node& from, double t0, double t1,
-                                           const Kinematics& end) const {
+FlightProfile::Node FlightProfile::advance(const Node& from, double t0, double t1, const Kinematics& end) {
     double nm, em, n1, e1;
-    ground_velocity(kinematics(0.5 * (t0 + t1)), nm, em);
+    ground_velocity(kinematics(0.5 * (t0 + t1), mid_heading_), nm, em);
     ground_velocity(end, n1, e1);
     const double dt = t1 - t0;
     const double dn = dt / 6.0 * (from.v_n + 4.0 * nm + n1);
@@ -205,7 +206,7 @@ FlightProfile::Node FlightProfile::advance(const Node& from, double t0, double t
     return next;
 }
 
-void FlightProfile::fill_motion(const Kinematics& k, TruthState& s) const {
+void FlightProfile::fill_motion(const Kinematics& k, TruthState& s) {
     const double above = std::max(0.0, k.h - settings_.field_elevation_m);
     const double w = k.air * (settings_.wind_speed_mps + settings_.wind_shear_mps_per_km * above / 1e3);
     const double w_dot =
@@ -232,10 +233,11 @@ void FlightProfile::fill_motion(const Kinematics& k, TruthState& s) const {
                              k.air_dot * aoa + k.air * aoa_dot;
     const double x = k.v * k.psi_dot / kG;
     const double x_dot = (k.v_dot * k.psi_dot + k.v * k.psi_ddot) / kG;
-    const double phi_dot = k.air_dot * std::atan(x) + k.air * x_dot / (1.0 + x * x);
+    const double bank = bank_angle_(x);
+    const double phi_dot = k.air_dot * bank + k.air * x_dot / (1.0 + x * x);
     s.heading_rad = wgs84::wrap_two_pi(k.psi);
-    s.pitch_rad = std::atan2(k.vs, v_safe) + k.air * aoa;
-    s.roll_rad = k.air * std::atan(x);
+    s.pitch_rad = flight_path_angle_(k.vs, v_safe) + k.air * aoa;
+    s.roll_rad = k.air * bank;
     s.heading_rate_radps = k.psi_dot;
     s.pitch_angle_rate_radps = theta_dot;
     s.roll_angle_rate_radps = phi_dot;
@@ -256,10 +258,11 @@ TruthState FlightProfile::at(double t_s) {
     const auto k = static_cast<std::size_t>(std::floor(t_s / kNodeStep_s));
     while (nodes_.size() <= k) {
         const double t1 = static_cast<double>(nodes_.size()) * kNodeStep_s;
-        nodes_.push_back(with_radii(advance(nodes_.back(), t1 - kNodeStep_s, t1, kinematics(t1))));
+        nodes_.push_back(
+            with_radii(advance(nodes_.back(), t1 - kNodeStep_s, t1, kinematics(t1, mid_heading_))));
     }
     const double tk = static_cast<double>(k) * kNodeStep_s;
-    const Kinematics now = kinematics(t_s);
+    const Kinematics now = kinematics(t_s, memo_.heading);
     const Node pos = t_s > tk ? advance(nodes_[k], tk, t_s, now) : nodes_[k];
 
     TruthState s;
@@ -277,7 +280,7 @@ TruthState FlightProfile::at(double t_s) {
     s.other_lat_rad = origin_.lat_rad + (settings_.other_start_north_m + other_v_n_ * t_s) / north_scale_;
     s.other_lon_rad = origin_.lon_rad + (settings_.other_start_east_m + other_v_e_ * t_s) / east_scale_;
     s.other_height_m = settings_.other_height_m;
-    complete_truth(s, {settings_.qnh_pa, settings_.isa_deviation_k});
+    complete_truth(s, {settings_.qnh_pa, settings_.isa_deviation_k}, memo_);
     return s;
 }
 

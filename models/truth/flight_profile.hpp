@@ -86,10 +86,11 @@ class FlightProfile final : public TruthSource {
     };
     Command command(const Channel& c, std::size_t segment, double tau) const;
     std::size_t segment_at(double t_s) const;
-    Kinematics kinematics(double t_s) const;
+    // The memo remembers sin/cos of the heading: unchanged outside turns.
+    Kinematics kinematics(double t_s, SinCosMemo& psi);
     void ground_velocity(const Kinematics& k, double& v_n, double& v_e) const;
-    Node advance(const Node& from, double t0, double t1, const Kinematics& end) const;
-    void fill_motion(const Kinematics& k, TruthState& s) const;
+    Node advance(const Node& from, double t0, double t1, const Kinematics& end);
+    void fill_motion(const Kinematics& k, TruthState& s);
     void build_channel(Channel& c, double initial, double (*pick)(const Segment&));
 
     ProfileSettings settings_;
@@ -102,6 +103,10 @@ class FlightProfile final : public TruthSource {
     wgs84::Geodetic origin_;
     double north_scale_ = 1.0, east_scale_ = 1.0;  // metres per radian at the start point
     std::vector<Node> nodes_;                      // at integer seconds
+    TruthMemo memo_;          // its heading memo also serves the heading at the state's own time
+    SinCosMemo mid_heading_;  // the heading at Simpson midpoints
+    Memo2<atan2_rad> flight_path_angle_;
+    Memo<atan_rad> bank_angle_;
 };
 
 }  // namespace hilgate::models

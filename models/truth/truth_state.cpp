@@ -9,9 +9,14 @@
 namespace hilgate::models {
 
 void complete_truth(TruthState& s, const AtmosphereConditions& atm) {
+    TruthMemo memo;
+    complete_truth(s, atm, memo);
+}
+
+void complete_truth(TruthState& s, const AtmosphereConditions& atm, TruthMemo& memo) {
     using namespace wgs84;
     const double msl_pressure_altitude =
-        atm.qnh_pa == isa::kP0_pa ? 0.0 : isa::pressure_altitude_m(atm.qnh_pa);
+        atm.qnh_pa == isa::kP0_pa ? 0.0 : memo.msl_pressure_altitude(atm.qnh_pa);
     const double sl = std::sin(s.lat_rad), cl = std::cos(s.lat_rad), so = std::sin(s.lon_rad),
                  co = std::cos(s.lon_rad);
     const double n = prime_vertical_radius_from_sin_m(sl);
@@ -21,7 +26,7 @@ void complete_truth(TruthState& s, const AtmosphereConditions& atm) {
     const double geopotential = isa::geopotential_m(s.height_m);
     s.pressure_altitude_m =
         msl_pressure_altitude + geopotential * isa::kT0_k / (isa::kT0_k + atm.isa_deviation_k);
-    s.static_pressure_pa = isa::pressure_pa(s.pressure_altitude_m);
+    s.static_pressure_pa = memo.static_pressure(s.pressure_altitude_m);
     s.static_temperature_k = isa::temperature_k(s.pressure_altitude_m) + atm.isa_deviation_k;
     s.height_above_terrain_m = s.height_m - s.terrain_height_m;
 
@@ -30,21 +35,23 @@ void complete_truth(TruthState& s, const AtmosphereConditions& atm) {
     s.tas_mps = std::sqrt(air_n * air_n + air_e * air_e + s.v_down_mps * s.v_down_mps);
     const double a = isa::speed_of_sound_mps(s.static_temperature_k);
     s.mach = s.tas_mps / a;
-    s.cas_mps =
-        isa::cas_from_impact_pressure_mps(isa::impact_pressure_from_mach_pa(s.mach, s.static_pressure_pa));
+    s.cas_mps = memo.cas(isa::impact_pressure_from_mach_pa(s.mach, s.static_pressure_pa));
     s.ground_speed_mps = std::sqrt(s.v_north_mps * s.v_north_mps + s.v_east_mps * s.v_east_mps);
     s.vertical_speed_mps = -s.v_down_mps;
     s.track_rad =
-        s.ground_speed_mps > 1e-6 ? wrap_two_pi(std::atan2(s.v_east_mps, s.v_north_mps)) : s.heading_rad;
+        s.ground_speed_mps > 1e-6 ? wrap_two_pi(memo.track(s.v_east_mps, s.v_north_mps)) : s.heading_rad;
     s.drift_angle_rad = wrap_pi(s.track_rad - s.heading_rad);
     s.magnetic_heading_rad = wrap_two_pi(s.heading_rad - s.magnetic_variation_rad);
 
     // Specific force f = a - g in NED, rotated into body axes (x forward, y right, z down); body rates.
     const double g = normal_gravity_from_sin_mps2(sl, s.height_m);
     const std::array<double, 3> f{s.a_north_mps2, s.a_east_mps2, s.a_down_mps2 - g};
-    const double cp = std::cos(s.heading_rad), sp = std::sin(s.heading_rad);
-    const double ct = std::cos(s.pitch_rad), st = std::sin(s.pitch_rad);
-    const double cr = std::cos(s.roll_rad), sr = std::sin(s.roll_rad);
+    memo.heading.update(s.heading_rad);
+    memo.pitch.update(s.pitch_rad);
+    memo.roll.update(s.roll_rad);
+    const double cp = memo.heading.cos(), sp = memo.heading.sin();
+    const double ct = memo.pitch.cos(), st = memo.pitch.sin();
+    const double cr = memo.roll.cos(), sr = memo.roll.sin();
     s.sin_heading = sp;
     s.cos_heading = cp;
     s.sin_pitch = st;

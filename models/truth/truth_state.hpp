@@ -6,6 +6,9 @@
 #include <span>
 #include <string_view>
 
+#include "models/truth/atmosphere.hpp"
+#include "models/truth/memo.hpp"
+
 namespace hilgate::models {
 
 struct TruthState {
@@ -82,6 +85,16 @@ struct AtmosphereConditions {
 // specific force, height above terrain, ECEF position, rotations and attitude sines) from position, velocity,
 // attitude, accelerations, wind, terrain.
 void complete_truth(TruthState& s, const AtmosphereConditions& atmosphere);
+// The costly pure functions of complete_truth, remembered between the states of one truth source: the same
+// results, without recomputing those that steady flight leaves unchanged.
+struct TruthMemo {
+    SinCosMemo heading, pitch, roll;
+    Memo<isa::pressure_altitude_m> msl_pressure_altitude;
+    Memo<isa::pressure_pa> static_pressure;
+    Memo<isa::cas_from_impact_pressure_mps> cas;
+    Memo2<atan2_rad> track;
+};
+void complete_truth(TruthState& s, const AtmosphereConditions& atmosphere, TruthMemo& memo);
 
 // One named truth quantity as it appears in CSV files (`truth.<name>`) and fault conditions.
 struct TruthQuantity {
