@@ -136,6 +136,24 @@ TEST_CASE("random walk variance grows as q^2 t; random constants redraw per inte
     CHECK(changes == 9);  // 100 s of 10 s intervals
 }
 
+TEST_CASE("random constants draw from the stream only when one is due") {
+    Rng used(11), fresh(11);
+    RandomConstant zero(0.0, 5.0);
+    for (int k = 0; k < 1000; ++k) CHECK(zero.step(0.1, used) == 0.0);
+    CHECK(used.next_u64() == fresh.next_u64());  // sigma 0 never draws
+    RandomConstant once(2.0, 0.0);
+    const double first = once.step(0.0, used);  // the first step draws, whatever its dt
+    CHECK(first == 2.0 * fresh.normal());
+    for (int k = 0; k < 1000; ++k) once.step(1.0, used);
+    CHECK(used.next_u64() == fresh.next_u64());  // ... and a once-per-run constant never again
+    RandomConstant every(1.0, 2.5);
+    every.step(0.5, used);
+    fresh.normal();
+    for (int k = 0; k < 4; ++k) every.step(0.5, used);  // age 2.5 on the 4th: due
+    CHECK(every.value() == fresh.normal());
+    CHECK(used.next_u64() == fresh.next_u64());
+}
+
 TEST_CASE("integrated Gauss-Markov sigma matches Monte Carlo") {
     const double sigma = 1.0, tau = 20.0, t = 60.0, dt = 0.05;
     std::vector<double> integral(8000);

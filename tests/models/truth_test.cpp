@@ -2,11 +2,13 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "models/truth/atmosphere.hpp"
 #include "models/truth/csv_truth.hpp"
 #include "models/truth/flight_profile.hpp"
+#include "models/truth/memo.hpp"
 #include "models/truth/wgs84.hpp"
 
 using namespace hilgate::models;
@@ -111,6 +113,39 @@ TEST_CASE("coordinated turn: bank = atan(V psi_dot / g), body yaw rate carries t
     CHECK(s.heading_rate_radps * s.tas_mps == doctest::Approx(9.80665 * std::tan(25 * kDeg)).epsilon(1e-3));
     CHECK(std::hypot(s.pitch_rate_radps, s.yaw_rate_radps) ==
           doctest::Approx(s.heading_rate_radps * std::cos(s.pitch_rad)).epsilon(1e-3));
+}
+
+TEST_CASE("memos return the function's own bits, telling -0.0 from +0.0") {
+    SinCosMemo sc;
+    sc.update(-0.0);  // the initial key is +0.0: a stale hit would return +0.0
+    CHECK(std::signbit(sc.sin()));
+    CHECK(sc.cos() == 1.0);
+    Memo2<atan2_rad> at2;
+    CHECK(at2(0.0, -1.0) == doctest::Approx(kPi));
+    CHECK(at2(-0.0, -1.0) == doctest::Approx(-kPi));
+    Memo<atan_rad> at;
+    for (double x : {0.3, 0.3, -2.0, -2.0, 0.3}) CHECK(at(x) == std::atan(x));
+    for (double a : {1.0, 1.0, 2.5, 1.0, -7.0, -7.0}) {
+        sc.update(a);
+        CHECK(sc.sin() == std::sin(a));
+        CHECK(sc.cos() == std::cos(a));
+    }
+}
+
+TEST_CASE("flight profile: stepped states equal fresh profiles' states bit for bit (memos are exact)") {
+    FlightProfile stepped = FlightProfile::demo();
+    int compared = 0, differing = 0;
+    for (double t = 0.0; t < 900.0; t += 0.01) {
+        const TruthState s = stepped.at(t);
+        // Every 7.3 s, through straight, climbing and turning segments: a profile that never saw t - dt.
+        if (std::fmod(t, 7.3) >= 0.01) continue;
+        FlightProfile fresh = FlightProfile::demo();
+        const TruthState f = fresh.at(t);
+        differing += std::memcmp(&s, &f, sizeof s) != 0;
+        ++compared;
+    }
+    CHECK(compared > 100);
+    CHECK(differing == 0);
 }
 
 TEST_CASE("CSV truth: interpolation and derived velocity") {
