@@ -10,3 +10,5 @@ foreach(source ${HILGATE_BENCHES})
     target_link_libraries(bench_${name} PRIVATE hilgate_bridge)
   endif()
 endforeach()
+# The bridge latency harness's parts beside its *_bench.cpp (bench/bridge_latency_*.cpp).
+target_sources(bench_bridge_latency PRIVATE bridge_latency_a429.cpp bridge_latency_load.cpp)

@@ -1,23 +1,23 @@
 // Two programs in one. Without --harness: Google Benchmark of the protocol work one republished ARINC-429
 // word costs (COBS frame in -> word -> engineering value -> word -> COBS frame out), no engine.
-// With --harness --hilgate PATH: the end-to-end latency harness of the bridge. It creates 2 x N ptys, writes
-// a `hilgate run` configuration whose buses are those ptys (`port = /dev/pts/K`, not emulated), plays N
-// ARINC-429 converters (COBS framing) at the full high-speed bus rate from a real label schedule, reads the
-// republished words back, matches them (channel + whole word, per label stream in order) and prints
-// latency p50 / p99 / max (pty write -> pty read), hilgate's CPU (utime + stime from /proc over the measured
-// window) and loss (words in the measured window never seen out). Runs hilgate --runs times; prints the
-// median. See bench/bridge_latency_schedule.toml for the schedule.
+// With --harness --hilgate PATH: the end-to-end latency harness of the bridge under the full-bench load. It
+// creates 2 x N ptys, writes a `hilgate run` configuration whose ARINC-429 buses are those ptys (`port =
+// /dev/pts/K`, not emulated), plays N converters (COBS framing) at the full high-speed bus rate from a real
+// label schedule, reads the republished words back, matches them (channel + whole word, per label stream in
+// order) and prints latency p50 / p99 / max (pty write -> pty read), hilgate's CPU (utime + stime from /proc
+// over the measured window) and loss (words in the measured window never seen out). Beside them, as load:
+// CAN buses with emulated sensors republished onto readback buses, and Modbus devices (external `hilgate
+// emulate modbus` peers) polled and republished on a Modbus server (bench/bridge_latency_load.hpp). hilgate
+// is stopped with SIGINT; its exit code and summary are checked. Runs --runs times per record mode (on, off,
+// interleaved) and prints medians and ranges. See bench/bridge_latency_schedule.toml for the schedule.
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
-#include <pty.h>
 #include <sched.h>
 #include <signal.h>
 #include <sys/epoll.h>
 #include <sys/wait.h>
-#include <termios.h>
 #include <unistd.h>
 
-#include <toml++/toml.h>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -26,13 +26,13 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
-#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "bench/bridge_latency_a429.hpp"
+#include "bench/bridge_latency_load.hpp"
 #include "bench/bridge_latency_match.hpp"
 #include "drivers/arinc429/codec.hpp"
 #include "drivers/arinc429/framer_cobs.hpp"
@@ -75,186 +75,20 @@ BENCHMARK(BM_CobsRepublishWord);
 
 // ---- the harness ----
 
-std::int64_t now_ns() {
-    timespec ts{};
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return std::int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
-}
-
 struct Options {
     std::string hilgate;
     std::string schedule = "bench/bridge_latency_schedule.toml";
     int channels = 8;
     double warmup_s = 2;
-    double measure_s = 20;
+    double measure_s = 8;
     int runs = 3;
-    int tick_us = 1000;     // the converter hands words over in batches this often (an FTDI latency timer)
-    bool record = true;     // hilgate records every run by default
-    std::string keep_dir;   // keep the generated configuration and logs here
-    int fifo = 0;           // > 0: SCHED_FIFO at this priority for the harness and hilgate (as chrt -f)
+    int tick_us = 1000;  // the converter hands words over in batches this often (an FTDI latency timer)
+    std::vector<bool> records{true, false};  // record modes, interleaved within each run index
+    std::string keep_dir;                    // keep the generated configuration and logs here
+    int fifo_harness = 0, fifo_hilgate = 0;  // > 0: SCHED_FIFO at this priority (as chrt -f)
     bool baseline = false;  // a bare byte forwarder instead of hilgate: what the ptys and the machine cost
+    LoadPlan load;
 };
-
-struct Stream {
-    const a429::LabelDef* def;
-    unsigned sdi;
-    double period_s;
-    double next_s;
-    std::uint32_t counter = 0;
-    std::uint32_t modulo;  // distinct values the label carries: each word of a stream is unique for a while
-};
-
-struct Channel {
-    int in_master = -1, in_slave = -1, out_master = -1, out_slave = -1;
-    std::string in_path, out_path;
-    std::vector<Stream> streams;
-    std::vector<std::byte> pending;  // frames the pty had no room for yet (the converter's FIFO)
-    std::size_t pending_off = 0;
-    std::vector<Stamp> sent;  // t_ns filled when the frame's last byte was written
-    std::size_t stamped = 0;
-    std::uint64_t bytes_written = 0;
-    std::uint64_t measure_first = 0, measure_end = 0;  // sent[] indices of the measured window
-    std::vector<Stamp> received;
-    a429::CobsTimestampFramer writer, reader;  // the sender's and the receiver's, one per thread
-    std::uint64_t stalls = 0;
-};
-
-std::vector<Stream> load_schedule(const std::string& path) {
-    const auto doc = toml::parse_file(path);
-    const auto& db = a429::LabelDb::builtin();
-    std::vector<Stream> out;
-    for (const auto& node : *doc["stream"].as_array()) {
-        const auto& t = *node.as_table();
-        const std::string equipment = t["equipment"].value_or(std::string{});
-        const double period_s = t["period_ms"].value_or(0.0) / 1000.0;
-        std::vector<unsigned> sdis;
-        if (const auto* list = t["sdi"].as_array())
-            for (const auto& s : *list) sdis.push_back(static_cast<unsigned>(s.value_or(0)));
-        for (const auto& l : *t["labels"].as_array()) {
-            const auto label = a429::parse_label(l.value_or(std::string{}));
-            const a429::LabelDef* def = label ? db.find(*label, equipment) : nullptr;
-            if (!def || period_s <= 0)
-                throw std::runtime_error(path + ": bad stream " + l.value_or(std::string{}));
-            const double steps = std::floor(def->max_value() / def->resolution());
-            const auto modulo = static_cast<std::uint32_t>(std::min(steps, 65536.0));
-            if (sdis.empty()) out.push_back({def, 0, period_s, 0, 0, modulo});
-            for (unsigned s : sdis) out.push_back({def, s, period_s, 0, 0, modulo});
-        }
-    }
-    return out;
-}
-
-std::string octal(std::uint8_t label) {
-    char b[4];
-    std::snprintf(b, sizeof b, "%03o", label);
-    return b;
-}
-
-// One [[parameter]] per stream: read on in-K, checked against a model output, republished as is on out-K.
-std::string make_config(const std::vector<Channel>& channels, const std::string& dir) {
-    static const char* kModels[] = {
-        "adc.pressure_altitude_m",  "adc.cas_mps",   "baro.altitude_m", "ra.height_m", "hdg.heading_deg",
-        "doppler.ground_speed_mps", "gnss.height_m", "ins.pitch_deg",   "ins.roll_deg"};
-    std::ostringstream c;
-    c << "[bench]\nname = \"latency\"\nspeed = 1\nduration_s = 0\nmodel_rate_hz = 100\nrun_dir = \"" << dir
-      << "/runs\"\n\n";
-    const char* sensors[][2] = {{"adc", "air_data"}, {"baro", "baro_altimeter"}, {"ra", "radio_altimeter"},
-                                {"hdg", "heading"},  {"doppler", "doppler"},     {"gnss", "gnss"},
-                                {"ins", "ins"}};
-    for (const auto& s : sensors) c << "[[sensor]]\nname = \"" << s[0] << "\"\ntype = \"" << s[1] << "\"\n\n";
-    for (std::size_t k = 0; k < channels.size(); ++k)
-        for (const auto& [name, path] : {std::pair{"in", channels[k].in_path}, {"out", channels[k].out_path}})
-            c << "[[bus]]\nname = \"" << name << k << "\"\nkind = \"a429\"\nport = \"" << path
-              << "\"\nbaud = 460800\nframing = \"cobs\"\n\n";
-    std::size_t n = 0;
-    for (std::size_t k = 0; k < channels.size(); ++k) {
-        for (const auto& s : channels[k].streams) {
-            std::string where =
-                "label = \"" + octal(s.def->label) + "\", equipment = \"" + s.def->equipment + "\"";
-            if (s.def->has_sdi) where += ", sdi = " + std::to_string(s.sdi);
-            c << "[[parameter]]\nname = \"c" << k << "_" << s.def->name << "_" << s.sdi << "\"\nmodel = \""
-              << kModels[n++ % std::size(kModels)] << "\"\non_failed = \"pass\"\nremove_bias = false\n"
-              << "source = { bus = \"in" << k << "\", " << where << " }\npublish = { bus = \"out" << k
-              << "\", " << where << " }\n\n";
-        }
-    }
-    return c.str();
-}
-
-void open_pty(int& master, int& slave, std::string& path) {
-    char name[64];
-    if (openpty(&master, &slave, name, nullptr, nullptr) != 0) throw std::runtime_error("openpty failed");
-    termios t{};
-    tcgetattr(slave, &t);
-    cfmakeraw(&t);
-    tcsetattr(slave, TCSANOW, &t);
-    fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
-    path = name;
-}
-
-// Words due on this channel by `t_s`, framed into its pending buffer (one write per channel per tick).
-void schedule_words(Channel& ch, double t_s) {
-    for (auto& s : ch.streams) {
-        while (s.next_s <= t_s) {
-            s.next_s += s.period_s;
-            const double value = static_cast<double>(s.counter++ % s.modulo) * s.def->resolution();
-            const auto word = a429::encode(*s.def, value, s.sdi);
-            if (!word) throw std::runtime_error("cannot encode " + s.def->name);
-            std::array<std::byte, a429::CobsTimestampFramer::kFrameBytes> f{};
-            const auto us = static_cast<std::uint32_t>(t_s * 1e6) & 0x7FFFFFFFu;
-            ch.writer.encode({*word, 0, us}, f);
-            ch.pending.insert(ch.pending.end(), f.begin(), f.end());
-            ch.sent.push_back({*word, 0});
-        }
-    }
-}
-
-void flush(Channel& ch) {
-    if (ch.pending_off == ch.pending.size()) return;
-    // Stamped before the write: the reader may see the bytes before write() returns to us (a preemption).
-    const std::int64_t t = now_ns();
-    const ssize_t n =
-        ::write(ch.in_master, ch.pending.data() + ch.pending_off, ch.pending.size() - ch.pending_off);
-    if (n <= 0) {
-        ++ch.stalls;
-        return;
-    }
-    if (static_cast<std::size_t>(n) < ch.pending.size() - ch.pending_off) ++ch.stalls;
-    ch.pending_off += static_cast<std::size_t>(n);
-    ch.bytes_written += static_cast<std::uint64_t>(n);
-    const std::size_t complete = ch.bytes_written / a429::CobsTimestampFramer::kFrameBytes;
-    for (; ch.stamped < complete; ++ch.stamped) ch.sent[ch.stamped].t_ns = t;
-    if (ch.pending_off == ch.pending.size()) ch.pending.clear(), ch.pending_off = 0;
-}
-
-struct ReceiveSink final : a429::WordSink {
-    std::vector<Stamp>* out;
-    std::int64_t t_ns = 0;
-    void on_word(const a429::ReceivedWord& w) override { out->push_back({w.word, t_ns}); }
-};
-
-void receive_loop(std::vector<Channel>& channels, std::atomic<bool>& stop) {
-    const int ep = epoll_create1(EPOLL_CLOEXEC);
-    for (std::size_t k = 0; k < channels.size(); ++k) {
-        epoll_event ev{EPOLLIN, {.u64 = k}};
-        epoll_ctl(ep, EPOLL_CTL_ADD, channels[k].out_master, &ev);
-    }
-    std::array<std::byte, 65536> buf;
-    std::array<epoll_event, 16> events;
-    ReceiveSink sink;
-    while (!stop.load(std::memory_order_relaxed)) {
-        const int n = epoll_wait(ep, events.data(), static_cast<int>(events.size()), 50);
-        for (int i = 0; i < n; ++i) {
-            Channel& ch = channels[events[i].data.u64];
-            const ssize_t got = ::read(ch.out_master, buf.data(), buf.size());
-            if (got <= 0) continue;
-            sink.t_ns = now_ns();
-            sink.out = &ch.received;
-            ch.reader.feed(std::span(buf.data(), static_cast<std::size_t>(got)), sink);
-        }
-    }
-    close(ep);
-}
 
 struct CpuSample {
     double cpu_s = 0;
@@ -288,18 +122,43 @@ std::string loadavg() {
     return a + " " + b + " " + c;
 }
 
-pid_t start_hilgate(const Options& o, const std::string& dir) {
+std::string read_text(const std::string& path) {
+    std::ifstream f(path);
+    return {std::istreambuf_iterator<char>(f), {}};
+}
+
+std::string make_config(const std::vector<Channel>& channels, const Options& o, const std::string& dir) {
+    std::ostringstream c;
+    c << "[bench]\nname = \"latency\"\nspeed = 1\nduration_s = 0\nmodel_rate_hz = " << o.load.model_rate_hz
+      << "\nrun_dir = \"" << dir << "/runs\"\ncontrol_socket = \"" << dir << "/control.sock\"\n\n";
+    const char* sensors[][2] = {{"adc", "air_data"}, {"baro", "baro_altimeter"}, {"ra", "radio_altimeter"},
+                                {"hdg", "heading"},  {"doppler", "doppler"},     {"gnss", "gnss"},
+                                {"ins", "ins"}};
+    for (const auto& s : sensors) c << "[[sensor]]\nname = \"" << s[0] << "\"\ntype = \"" << s[1] << "\"\n\n";
+    c << a429_config(channels) << load_config(o.load);
+    return c.str();
+}
+
+void set_fifo(int priority) {  // as chrt -f PRIORITY; 0: back to normal scheduling
+    const sched_param sp{priority};
+    if (sched_setscheduler(0, priority > 0 ? SCHED_FIFO : SCHED_OTHER, &sp) != 0)
+        throw std::runtime_error("SCHED_FIFO: not permitted");
+}
+
+pid_t start_hilgate(const Options& o, const std::string& dir, bool record) {
     const pid_t pid = fork();
     if (pid == 0) {
         const int out = ::open((dir + "/hilgate.out").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
         const int err = ::open((dir + "/hilgate.err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
         dup2(out, 1);
         dup2(err, 2);
-        // It ends by itself after the run (SIGINT would kill it: see the report), so its summary is kept.
-        const double duration_s = o.warmup_s + o.measure_s + 3;
+        const sched_param sp{o.fifo_hilgate};
+        sched_setscheduler(0, o.fifo_hilgate > 0 ? SCHED_FIFO : SCHED_OTHER, &sp);
+        // The harness stops it with SIGINT; the duration is only a backstop (the summary would then say so).
+        const double backstop_s = o.warmup_s + o.measure_s + 60;
         std::vector<std::string> args{o.hilgate,     "run",        dir + "/latency.toml",
-                                      "--no-status", "--duration", std::to_string(duration_s)};
-        if (o.record)
+                                      "--no-status", "--duration", std::to_string(backstop_s)};
+        if (record)
             args.insert(args.end(), {"--record", dir + "/runs/latency.db"});
         else
             args.push_back("--no-record");
@@ -314,9 +173,7 @@ pid_t start_hilgate(const Options& o, const std::string& dir) {
 
 bool wait_running(pid_t pid, const std::string& dir) {
     for (int i = 0; i < 200; ++i) {
-        std::ifstream f(dir + "/hilgate.err");
-        std::string s((std::istreambuf_iterator<char>(f)), {});
-        if (s.find("running") != std::string::npos) return true;
+        if (read_text(dir + "/hilgate.err").find("running") != std::string::npos) return true;
         int status = 0;
         if (waitpid(pid, &status, WNOHANG) == pid) return false;
         usleep(50'000);
@@ -335,7 +192,7 @@ pid_t start_forwarder(const std::vector<Channel>& channels, const Options& o) {
     }
     std::array<char, 4096> buf;
     std::array<epoll_event, 16> events;
-    const std::int64_t end = now_ns() + static_cast<std::int64_t>((o.warmup_s + o.measure_s + 3) * 1e9);
+    const std::int64_t end = now_ns() + static_cast<std::int64_t>((o.warmup_s + o.measure_s + 1) * 1e9);
     while (now_ns() < end) {
         const int n = epoll_wait(ep, events.data(), static_cast<int>(events.size()), 100);
         for (int i = 0; i < n; ++i) {
@@ -347,10 +204,10 @@ pid_t start_forwarder(const std::vector<Channel>& channels, const Options& o) {
     _exit(0);
 }
 
-// Waits for hilgate to end its run; returns its exit code (128 + N when signal N ended it).
-int wait_hilgate(pid_t pid) {
+// Waits for the process to end; returns its exit code (128 + N when signal N ended it).
+int wait_exit(pid_t pid) {
     int status = 0;
-    for (int i = 0; i < 2400; ++i) {  // it writes the record and the report on the way out
+    for (int i = 0; i < 2400; ++i) {  // hilgate writes the record and the report on the way out
         if (waitpid(pid, &status, WNOHANG) == pid)
             return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
         usleep(50'000);
@@ -364,7 +221,7 @@ RunResult summarise(std::vector<Channel>& channels, const CpuSample& c0, const C
     RunResult r;
     std::vector<std::int64_t> lat;
     for (const auto& ch : channels) {
-        match(ch.sent, ch.received, ch.measure_first, ch.measure_end, lat, r);
+        match(ch.sent, ch.received, ch.measure_first, ch.measure_end, c0.t_ns, c1.t_ns, lat, r);
         r.stalls += ch.stalls;
         r.bad_frames += ch.reader.counters().framing_errors + ch.reader.counters().overruns;
     }
@@ -380,8 +237,9 @@ RunResult summarise(std::vector<Channel>& channels, const CpuSample& c0, const C
 
 // Plays the schedule on every channel for warmup + measure seconds; returns hilgate's CPU at the window's
 // ends.
-std::pair<CpuSample, CpuSample> play(std::vector<Channel>& channels, const Options& o, pid_t pid) {
-    const std::int64_t start = now_ns(), tick = std::int64_t{o.tick_us} * 1000;
+std::pair<CpuSample, CpuSample> play(std::vector<Channel>& channels, const Options& o, pid_t pid,
+                                     std::int64_t start) {
+    const std::int64_t tick = std::int64_t{o.tick_us} * 1000;
     std::int64_t next = start;
     bool measuring = false;
     CpuSample c0;
@@ -412,81 +270,175 @@ std::pair<CpuSample, CpuSample> play(std::vector<Channel>& channels, const Optio
     return {c0, c1};
 }
 
-std::vector<Channel> make_channels(const Options& o, const std::vector<Stream>& schedule,
-                                   std::uint32_t seed) {
-    std::vector<Channel> channels(static_cast<std::size_t>(o.channels));
-    std::mt19937 rng(seed);
-    double rate = 0;
-    for (const auto& s : schedule) rate += 1.0 / s.period_s;
-    const auto capacity = static_cast<std::size_t>(rate * (o.warmup_s + o.measure_s + 1) * 1.1);
-    for (auto& ch : channels) {
-        open_pty(ch.in_master, ch.in_slave, ch.in_path);
-        open_pty(ch.out_master, ch.out_slave, ch.out_path);
-        ch.streams = schedule;
-        for (auto& s : ch.streams) s.next_s = std::uniform_real_distribution<double>(0, s.period_s)(rng);
-        ch.sent.reserve(capacity);
-        ch.received.reserve(capacity);
-        ch.pending.reserve(65536);
-    }
-    return channels;
+// The load's counters over (about) the measured window, from the control socket: the first request is
+// served half a second before the window opens, so its cost in hilgate's loop falls outside it.
+struct LoadWindow {
+    BusCounters start, end;
+    std::int64_t t_start = 0, t_end = 0;
+};
+
+void sample_counters(const std::string& socket, BusCounters& into, std::int64_t& t) {
+    const std::int64_t before = now_ns();
+    const auto reply = control_request(socket, "status");
+    t = (before + now_ns()) / 2;
+    if (reply) into = parse_status_json(*reply);
 }
 
-RunResult run_once(const Options& o, const std::vector<Stream>& schedule, int index) {
+void write_lost(const std::string& dir, const RunResult& r, std::int64_t t0_ns) {
+    std::ofstream lost(dir + "/lost.txt");
+    for (const auto& w : r.lost_words)
+        lost << std::hex << w.word << std::dec << " label " << octal(a429::label_of(w.word)) << " sdi "
+             << a429::sdi_of(w.word) << " at " << static_cast<double>(w.t_ns - t0_ns) * 1e-9 << " s\n";
+    for (const auto t : r.lost_twins) lost << "twin " << t << "\n";
+    for (const auto& w : r.unexpected_words)
+        lost << "unexpected " << std::hex << w.word << std::dec << " label " << octal(a429::label_of(w.word))
+             << " sdi " << a429::sdi_of(w.word) << " ssm " << ((w.word >> 29) & 3) << " at "
+             << static_cast<double>(w.t_ns - t0_ns) * 1e-9 << " s\n";
+}
+
+// hilgate's side of a run: its exit code, that its summary was printed after the SIGINT, the load's counters.
+void check_hilgate_output(const std::string& dir, const LoadPlan& plan, const LoadWindow& w, RunResult& r) {
+    const std::string out = read_text(dir + "/hilgate.out");
+    r.summary_printed = out.find("VERDICT: ") != std::string::npos;
+    r.stopped_by_signal = out.find("(stopped by signal") != std::string::npos;
+    r.load = summarise_load(plan, w.start, w.end, static_cast<double>(w.t_end - w.t_start) * 1e-9,
+                            parse_status_table(out));
+    parse_record_line(out, r.load);
+    if (r.exit_code != 0 || !r.summary_printed || !r.stopped_by_signal)
+        std::fprintf(stderr, "hilgate exited %d, summary %s, %s: see %s/hilgate.{out,err}\n", r.exit_code,
+                     r.summary_printed ? "printed" : "MISSING",
+                     r.stopped_by_signal ? "stopped by SIGINT" : "NOT stopped by the SIGINT", dir.c_str());
+}
+
+std::string run_dir(const Options& o, int index, bool record) {
     std::string dir = o.keep_dir.empty() ? std::string("/tmp/hilgate-latency-XXXXXX") : o.keep_dir;
     if (o.keep_dir.empty() && !mkdtemp(dir.data())) throw std::runtime_error("mkdtemp failed");
-    if (!o.keep_dir.empty()) dir += "/run" + std::to_string(index);
+    if (!o.keep_dir.empty()) dir += "/run" + std::to_string(index) + (record ? "-record" : "-norecord");
     std::filesystem::create_directories(dir + "/runs");
-    auto channels = make_channels(o, schedule, 7u + static_cast<std::uint32_t>(index));
-    std::ofstream(dir + "/latency.toml") << make_config(channels, dir);
+    return dir;
+}
+
+RunResult run_once(const Options& o, const std::vector<Stream>& schedule, int index, bool record) {
+    const std::string dir = run_dir(o, index, record);
+    LoadPlan plan = o.load;
+    Peers peers;
+    if (!o.baseline) peers = start_modbus_peers(o.hilgate, plan, dir);
+    auto channels =
+        make_channels(o.channels, schedule, o.warmup_s + o.measure_s, 7u + static_cast<std::uint32_t>(index));
+    Options with_ports = o;
+    with_ports.load = plan;
+    std::ofstream(dir + "/latency.toml") << make_config(channels, with_ports, dir);
     const std::string load_before = loadavg();
     std::atomic<bool> stop{false};
     std::thread receiver([&] { receive_loop(channels, stop); });  // from the start: nothing backs up
-    const pid_t pid = o.baseline ? start_forwarder(channels, o) : start_hilgate(o, dir);
+    const pid_t pid = o.baseline ? start_forwarder(channels, o) : start_hilgate(o, dir, record);
     if (!o.baseline && !wait_running(pid, dir)) {
         stop = true;
         receiver.join();
+        stop_peers(peers);
         throw std::runtime_error("hilgate did not start: see " + dir + "/hilgate.err");
     }
     usleep(300'000);
-    const auto [c0, c1] = play(channels, o, pid);
+    LoadWindow w;
+    const std::string socket = dir + "/control.sock";
+    const std::int64_t start = now_ns();
+    std::thread sampler([&] {
+        if (o.baseline) return;
+        const std::int64_t at = start + static_cast<std::int64_t>((o.warmup_s - 0.5) * 1e9);
+        const timespec ts{static_cast<time_t>(at / 1'000'000'000), static_cast<long>(at % 1'000'000'000)};
+        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+        sample_counters(socket, w.start, w.t_start);
+    });
+    const auto [c0, c1] = play(channels, o, pid, start);
+    sampler.join();
     const double rss_mib = vm_hwm_mib(pid);
-    const int exit_code = wait_hilgate(pid);  // read until it ends: its write-drop counter stays meaningful
+    usleep(200'000);  // the last republished words come out
+    if (!o.baseline) sample_counters(socket, w.end, w.t_end), kill(pid, SIGINT);
+    const int exit_code = wait_exit(pid);  // read until it ends: its write-drop counter stays meaningful
     stop = true;
     receiver.join();
+    stop_peers(peers);
     RunResult r = summarise(channels, c0, c1);
-    if (!o.keep_dir.empty() && r.lost) {
-        std::ofstream lost(dir + "/lost.txt");
-        for (const auto& w : r.lost_words)
-            lost << std::hex << w.word << std::dec << " label " << octal(a429::label_of(w.word)) << " sdi "
-                 << a429::sdi_of(w.word) << " at " << static_cast<double>(w.t_ns - c0.t_ns) * 1e-9 << " s\n";
-        for (const auto t : r.lost_twins) lost << "twin " << t << "\n";
-    }
+    r.exit_code = exit_code;
+    r.rss_mib = rss_mib;
+    r.record = record;
+    r.load_before = load_before;
+    r.load_after = loadavg();
+    if (!o.keep_dir.empty() && (r.lost || r.unexpected)) write_lost(dir, r, c0.t_ns);
     if (r.lost)
         std::printf("lost words were sent between %+.3f s and %+.3f s of the measured window\n",
                     static_cast<double>(r.first_lost_ns - c0.t_ns) * 1e-9,
                     static_cast<double>(r.last_lost_ns - c0.t_ns) * 1e-9);
-    r.exit_code = exit_code;
-    r.rss_mib = rss_mib;
-    if (exit_code != 0)
-        std::fprintf(stderr, "hilgate exited %d: see %s/hilgate.err\n", exit_code, dir.c_str());
-    r.load_before = load_before;
-    r.load_after = loadavg();
-    for (auto& ch : channels)
-        close(ch.in_master), close(ch.in_slave), close(ch.out_master), close(ch.out_slave);
+    if (!o.baseline) check_hilgate_output(dir, plan, w, r);
+    close_channels(channels);
     if (o.keep_dir.empty()) std::filesystem::remove_all(dir);
     return r;
 }
 
 void print(const char* what, const RunResult& r) {
     std::printf(
-        "%-7s p50 %7.1f us  p99 %7.1f us  p99.9 %7.1f us  max %8.1f us  cpu %5.1f %%  rss %.1f MiB  in %.0f "
-        "words/s  "
-        "lost %llu of %llu  unexpected %llu  bad frames %llu  stalls %llu  load %s -> %s\n",
+        "%-14s p50 %6.1f us  p99 %7.1f us  p99.9 %7.1f us  max %8.1f us  cpu %5.1f %%  rss %.1f MiB  in %.0f "
+        "words/s  lost %llu of %llu  unexpected %llu (+%llu outside)  bad frames %llu  stalls %llu  load %s "
+        "-> "
+        "%s\n",
         what, r.p50_us, r.p99_us, r.p999_us, r.max_us, r.cpu_pct, r.rss_mib, r.words_per_s,
         static_cast<unsigned long long>(r.lost), static_cast<unsigned long long>(r.sent),
-        static_cast<unsigned long long>(r.unexpected), static_cast<unsigned long long>(r.bad_frames),
-        static_cast<unsigned long long>(r.stalls), r.load_before.c_str(), r.load_after.c_str());
+        static_cast<unsigned long long>(r.unexpected), static_cast<unsigned long long>(r.unexpected_outside),
+        static_cast<unsigned long long>(r.bad_frames), static_cast<unsigned long long>(r.stalls),
+        r.load_before.c_str(), r.load_after.c_str());
     std::fflush(stdout);
+}
+
+void print_load(const LoadPlan& plan, const RunResult& r) {
+    const LoadResult& l = r.load;
+    const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
+    std::printf(
+        "%-14s CAN %d x %.0f frames/s planned: %.0f in / %.0f out per bus per s measured, run %llu "
+        "emulated %llu in %llu out %llu read back, lost %llu (%llu in flight at the stop); Modbus %d x "
+        "%.0f Hz: %.1f polls/s per device, %llu polls %llu values %llu failed; record %llu samples %llu "
+        "dropped; exit %d, summary %s\n",
+        "", plan.can_buses, plan.can_rate_planned(), l.can_in_per_s, l.can_out_per_s, u(l.can_emulated),
+        u(l.can_in), u(l.can_out), u(l.can_readback), u(l.can_lost), u(l.can_in_flight), plan.modbus_devices,
+        plan.modbus_hz, l.modbus_polls_per_s, u(l.modbus_polls), u(l.modbus_values), u(l.modbus_failed),
+        u(l.record_samples), u(l.record_dropped), r.exit_code,
+        !r.summary_printed    ? "MISSING"
+        : r.stopped_by_signal ? "printed after SIGINT"
+                              : "printed, NO SIGINT");
+    std::fflush(stdout);
+}
+
+std::vector<RunResult> of_mode(const std::vector<RunResult>& runs, bool record) {
+    std::vector<RunResult> out;
+    for (const auto& r : runs)
+        if (r.record == record) out.push_back(r);
+    return out;
+}
+
+// The median of every figure over the runs, with the runs' range beside it; returns the median.
+RunResult print_median(const char* what, std::vector<RunResult> runs) {
+    RunResult m = runs[runs.size() / 2];
+    m.p50_us = median_of(runs, &RunResult::p50_us);
+    m.p99_us = median_of(runs, &RunResult::p99_us);
+    m.p999_us = median_of(runs, &RunResult::p999_us);
+    m.max_us = median_of(runs, &RunResult::max_us);
+    m.cpu_pct = median_of(runs, &RunResult::cpu_pct);
+    m.words_per_s = median_of(runs, &RunResult::words_per_s);
+    m.load_before = runs.front().load_before;
+    m.load_after = runs.back().load_after;
+    print(what, m);
+    const auto range = [&](double RunResult::*f) {
+        const auto [lo, hi] = std::minmax_element(
+            runs.begin(), runs.end(), [&](const RunResult& a, const RunResult& b) { return a.*f < b.*f; });
+        return std::pair{(*lo).*f, (*hi).*f};
+    };
+    const auto [p50a, p50b] = range(&RunResult::p50_us);
+    const auto [p99a, p99b] = range(&RunResult::p99_us);
+    const auto [maxa, maxb] = range(&RunResult::max_us);
+    const auto [cpua, cpub] = range(&RunResult::cpu_pct);
+    std::printf(
+        "%-14s p50 %.1f-%.1f us, p99 %.1f-%.1f us, max %.0f-%.0f us, cpu %.1f-%.1f %% over %zu runs\n",
+        "  range", p50a, p50b, p99a, p99b, maxa, maxb, cpua, cpub, runs.size());
+    return m;
 }
 
 Options parse_options(int argc, char** argv) {
@@ -514,55 +466,105 @@ Options parse_options(int argc, char** argv) {
         else if (a == "--tick-us")
             o.tick_us = std::stoi(value());
         else if (a == "--no-record")
-            o.record = false;
-        else if (a == "--keep")
+            o.records = {false};
+        else if (a == "--record") {
+            const std::string v = value();
+            if (v != "on" && v != "off" && v != "both") throw std::runtime_error("--record on|off|both");
+            o.records = v == "both" ? std::vector<bool>{true, false} : std::vector<bool>{v == "on"};
+        } else if (a == "--keep")
             o.keep_dir = value();
         else if (a == "--fifo")
-            o.fifo = std::stoi(value());
+            o.fifo_harness = o.fifo_hilgate = std::stoi(value());
+        else if (a == "--fifo-harness")
+            o.fifo_harness = std::stoi(value());
+        else if (a == "--fifo-hilgate")
+            o.fifo_hilgate = std::stoi(value());
         else if (a == "--baseline")
             o.baseline = true;
+        else if (a == "--can-buses")
+            o.load.can_buses = std::stoi(value());
+        else if (a == "--can-rate")
+            o.load.can_rate = std::stod(value());
+        else if (a == "--model-rate")
+            o.load.model_rate_hz = std::stod(value());
+        else if (a == "--modbus-devices")
+            o.load.modbus_devices = std::stoi(value());
+        else if (a == "--modbus-hz")
+            o.load.modbus_hz = std::stod(value());
+        else if (a == "--no-load")
+            o.load.can_buses = 0, o.load.modbus_devices = 0;
         else
             throw std::runtime_error("unknown option " + a);
     }
     if (o.hilgate.empty() && !o.baseline) throw std::runtime_error("--hilgate PATH is required");
+    if (o.warmup_s < 1)
+        throw std::runtime_error("--warmup is at least 1 s (the load's counters are read before the window)");
+    if (o.baseline) o.records = {false}, o.load.can_buses = 0, o.load.modbus_devices = 0;
     return o;
+}
+
+void print_plan(const Options& o, const std::vector<Stream>& schedule) {
+    const double rate = words_per_s(schedule);
+    std::printf(
+        "%d channels x %zu label streams, %.1f words/s each (%.1f %% of 100 kbit/s), %d us ticks, %s, record "
+        "%s, "
+        "harness %s, hilgate %s, %d runs of %.0f s\n",
+        o.channels, schedule.size(), rate, 100.0 * rate / (100e3 / 36.0), o.tick_us,
+        o.baseline ? "BASELINE (byte forwarder, no hilgate)" : "hilgate",
+        o.records.size() == 2 ? "on and off (interleaved)"
+        : o.records[0]        ? "on"
+                              : "off",
+        o.fifo_harness > 0 ? "SCHED_FIFO" : "SCHED_OTHER", o.fifo_hilgate > 0 ? "SCHED_FIFO" : "SCHED_OTHER",
+        o.runs, o.measure_s);
+    if (o.baseline) return;
+    std::printf(
+        "load: %d CAN buses (loopback) x %d emulated parameters at %.0f Hz model ticks = %.0f frames/s each, "
+        "republished on %d readback buses; %d Modbus TCP devices (hilgate emulate modbus) polled at %.0f "
+        "Hz\n",
+        o.load.can_buses, o.load.can_parameters_per_bus(), o.load.model_rate_hz, o.load.can_rate_planned(),
+        o.load.can_buses, o.load.modbus_devices, o.load.modbus_hz);
 }
 
 int harness(int argc, char** argv) {
     const Options o = parse_options(argc, argv);
     const auto schedule = load_schedule(o.schedule);
-    if (o.fifo > 0) {  // inherited by the harness's threads and by hilgate
-        const sched_param sp{o.fifo};
-        if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
-            throw std::runtime_error("SCHED_FIFO: not permitted");
-    }
-    double rate = 0;
-    for (const auto& s : schedule) rate += 1.0 / s.period_s;
-    std::printf(
-        "%d channels x %zu label streams, %.1f words/s each (%.1f %% of 100 kbit/s), %d us ticks, "
-        "%s, record %s, %s, %d runs of %.0f s\n",
-        o.channels, schedule.size(), rate, 100.0 * rate / (100e3 / 36.0), o.tick_us,
-        o.baseline ? "BASELINE (byte forwarder, no hilgate)" : "hilgate", o.record ? "on" : "off",
-        o.fifo > 0 ? "SCHED_FIFO" : "SCHED_OTHER", o.runs, o.measure_s);
+    if (o.fifo_harness > 0) set_fifo(o.fifo_harness);  // inherited by the harness's threads
+    print_plan(o, schedule);
     std::vector<RunResult> runs;
-    for (int i = 0; i < o.runs; ++i) {
-        runs.push_back(run_once(o, schedule, i));
-        print(("run " + std::to_string(i + 1)).c_str(), runs.back());
+    for (int i = 0; i < o.runs; ++i)
+        for (const bool record : o.records) {
+            runs.push_back(run_once(o, schedule, i, record));
+            const std::string what = "run " + std::to_string(i + 1) +
+                                     (o.baseline ? ""
+                                      : record   ? " record"
+                                                 : " no-rec");
+            print(what.c_str(), runs.back());
+            if (!o.baseline) print_load(o.load, runs.back());
+        }
+    bool met = true;
+    std::vector<double> p99s;
+    for (const bool record : o.records) {
+        const auto mode = of_mode(runs, record);
+        const RunResult m = print_median(o.baseline ? "median"
+                                         : record   ? "median record"
+                                                    : "median no-rec",
+                                         mode);
+        std::uint64_t lost = 0;
+        bool clean = true;
+        for (const auto& r : mode) {
+            lost += r.lost + r.unexpected + load_lost(r.load);
+            clean = clean && (o.baseline || (r.exit_code == 0 && r.summary_printed && r.stopped_by_signal));
+        }
+        met = met && m.p99_us <= 200 && m.cpu_pct < 15 && lost == 0 && clean;
+        p99s.push_back(m.p99_us);
     }
-    RunResult m = runs[runs.size() / 2];
-    m.p50_us = median_of(runs, &RunResult::p50_us);
-    m.p99_us = median_of(runs, &RunResult::p99_us);
-    m.p999_us = median_of(runs, &RunResult::p999_us);
-    m.max_us = median_of(runs, &RunResult::max_us);
-    m.cpu_pct = median_of(runs, &RunResult::cpu_pct);
-    m.words_per_s = median_of(runs, &RunResult::words_per_s);
-    m.load_before = runs.front().load_before;
-    m.load_after = runs.back().load_after;
-    print("median", m);
-    std::uint64_t lost = 0;
-    for (const auto& r : runs) lost += r.lost + r.unexpected;
-    const bool met = m.p99_us <= 200 && m.cpu_pct < 15 && lost == 0;
-    std::printf("targets (p99 <= 200 us, cpu < 15 %% of one core, zero loss): %s\n", met ? "met" : "NOT met");
+    if (p99s.size() == 2)
+        std::printf(
+            "recording raises p99 by %+.1f %% (median %.1f us recording vs %.1f us not; issue 8: <= +10 "
+            "%%)\n",
+            100.0 * (p99s[0] / p99s[1] - 1), p99s[0], p99s[1]);
+    std::printf("targets (p99 <= 200 us, cpu < 15 %% of one core, zero loss, clean SIGINT stop): %s\n",
+                met ? "met" : "NOT met");
     return met ? 0 : 1;
 }
 

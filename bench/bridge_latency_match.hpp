@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "bench/bridge_latency_load.hpp"
+
 namespace hilgate::bench {
 
 struct Stamp {
@@ -17,21 +19,30 @@ struct Stamp {
 struct RunResult {
     double p50_us = 0, p99_us = 0, p999_us = 0, max_us = 0, cpu_pct = 0, words_per_s = 0;
     std::uint64_t sent = 0, matched = 0, lost = 0, unexpected = 0, stalls = 0;
+    std::uint64_t unexpected_outside =
+        0;  // out before or after the measured window (stale streams, see match)
     std::string load_before, load_after;
     int exit_code = 0;
     std::int64_t first_lost_ns = 0, last_lost_ns = 0;
-    double rss_mib = 0;             // hilgate's VmHWM at the end of the measured window
-    std::uint64_t bad_frames = 0;   // cut frames seen on the output (a short write by hilgate)
-    std::vector<Stamp> lost_words;  // the first ones, for --keep
+    double rss_mib = 0;                   // hilgate's VmHWM at the end of the measured window
+    std::uint64_t bad_frames = 0;         // cut frames seen on the output (a short write by hilgate)
+    std::vector<Stamp> lost_words;        // the first ones, for --keep
+    std::vector<Stamp> unexpected_words;  // the first ones received in the window, for --keep
     std::vector<std::int64_t>
-        lost_twins;  // when a word equal to it came out, relative to its sending (-1: never)
+        lost_twins;                  // when a word equal to it came out, relative to its sending (-1: never)
+    bool record = false;             // this run recorded to SQLite
+    bool summary_printed = false;    // hilgate's final summary ("VERDICT: …") is in its output
+    bool stopped_by_signal = false;  // … and says the run ended on the harness's SIGINT
+    LoadResult load;                 // the CAN / Modbus load beside the ARINC-429 channels
 };
 
 // Received words matched to sent ones per (label, SDI bits) stream, in order; latencies of the measured
-// window.
+// window. Unmatched words received outside the window [window_start_ns, window_end_ns] are counted apart:
+// hilgate republishes a stream it has not heard from for its interval (before the first word, after the
+// last).
 inline void match(const std::vector<Stamp>& sent, const std::vector<Stamp>& received,
-                  std::size_t measure_first, std::size_t measure_end, std::vector<std::int64_t>& latencies,
-                  RunResult& r) {
+                  std::size_t measure_first, std::size_t measure_end, std::int64_t window_start_ns,
+                  std::int64_t window_end_ns, std::vector<std::int64_t>& latencies, RunResult& r) {
     std::vector<std::vector<std::uint32_t>> by_key(1024);
     for (std::uint32_t i = 0; i < sent.size(); ++i) by_key[sent[i].word & 0x3FF].push_back(i);
     std::vector<std::size_t> next(1024, 0);
@@ -47,7 +58,11 @@ inline void match(const std::vector<Stamp>& sent, const std::vector<Stamp>& rece
         };
         while (q < list.size() && q < p + 256 && !is_twin(q)) ++q;
         if (q >= list.size() || !is_twin(q)) {
-            ++r.unexpected;
+            if (rx.t_ns < window_start_ns || rx.t_ns > window_end_ns) {
+                ++r.unexpected_outside;
+            } else if (r.unexpected++ < 100) {
+                r.unexpected_words.push_back(rx);
+            }
             continue;
         }
         seen[list[q]] = true;
