@@ -37,9 +37,10 @@ struct RunResult {
 };
 
 // Received words matched to sent ones per (label, SDI bits) stream, in order; latencies of the measured
-// window. Unmatched words received outside the window [window_start_ns, window_end_ns] are counted apart:
-// hilgate republishes a stream it has not heard from for its interval (before the first word, after the
-// last).
+// window. A received word with no twin sent before it is extra ("unexpected"): when every sent word is also
+// matched, it is one hilgate added, a stale stream's republished value (the input paused for its interval).
+// Unmatched words received outside the window [window_start_ns, window_end_ns] are counted apart: hilgate
+// republishes a stream it has not heard from for its interval (before the first word, after the last).
 inline void match(const std::vector<Stamp>& sent, const std::vector<Stamp>& received,
                   std::size_t measure_first, std::size_t measure_end, std::int64_t window_start_ns,
                   std::int64_t window_end_ns, std::vector<std::int64_t>& latencies, RunResult& r) {
