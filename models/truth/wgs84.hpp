@@ -65,14 +65,25 @@ inline double wrap_pi(double a) {
     if (a <= -kPi && a > -3.0 * kPi) return a + 2.0 * kPi;
     return detail::wrap_pi_far(a);
 }
-// Wraps an angle to [0, 2 pi).
+// Wraps an angle to [0, 2 pi). Within one turn either side, the far path's fmod returns a itself or
+// a - 2 pi (exact: Sterbenz), so these add or subtract directly, with its rounding-up guard.
 inline double wrap_two_pi(double a) {
     if (a >= 0.0 && a < 2.0 * kPi) return a;
+    if (a < 0.0 && a > -2.0 * kPi) {
+        const double r = a + 2.0 * kPi;
+        return r >= 2.0 * kPi ? 0.0 : r;
+    }
+    if (a >= 2.0 * kPi && a < 4.0 * kPi) return a - 2.0 * kPi;
     return detail::wrap_two_pi_far(a);
 }
-// Wraps degrees to [0, 360).
+// Wraps degrees to [0, 360), the same way.
 inline double wrap_360(double deg) {
     if (deg >= 0.0 && deg < 360.0) return deg;
+    if (deg < 0.0 && deg > -360.0) {
+        const double r = deg + 360.0;
+        return r >= 360.0 ? 0.0 : r;
+    }
+    if (deg >= 360.0 && deg < 720.0) return deg - 360.0;
     return detail::wrap_360_far(deg);
 }
 // Wraps degrees to (-180, 180].

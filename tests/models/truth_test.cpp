@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <sstream>
+#include <vector>
 
 #include "models/truth/atmosphere.hpp"
 #include "models/truth/csv_truth.hpp"
@@ -113,6 +114,24 @@ TEST_CASE("coordinated turn: bank = atan(V psi_dot / g), body yaw rate carries t
     CHECK(s.heading_rate_radps * s.tas_mps == doctest::Approx(9.80665 * std::tan(25 * kDeg)).epsilon(1e-3));
     CHECK(std::hypot(s.pitch_rate_radps, s.yaw_rate_radps) ==
           doctest::Approx(s.heading_rate_radps * std::cos(s.pitch_rad)).epsilon(1e-3));
+}
+
+TEST_CASE("wraps: the inline paths within a turn give the fmod path's bits") {
+    std::vector<double> angles{-0.0, 0.0, -1e-300, 1e-300, -2.0 * kPi, 2.0 * kPi, 4.0 * kPi, -4.0 * kPi};
+    for (double a : {2.0 * kPi, 4.0 * kPi, -2.0 * kPi}) {
+        angles.push_back(std::nextafter(a, 0.0));
+        angles.push_back(std::nextafter(a, 1e9));
+        angles.push_back(std::nextafter(a, -1e9));
+    }
+    for (int i = 0; i <= 20000; ++i) angles.push_back(-3.0 * kPi + 8.0 * kPi * i / 20000.0);
+    for (double a : angles) {
+        const double w = wrap_two_pi(a), f = detail::wrap_two_pi_far(a);
+        CHECK(std::memcmp(&w, &f, sizeof w) == 0);
+        const double d = a / kPi * 180.0;
+        const double wd = wrap_360(d), fd = detail::wrap_360_far(d);
+        CHECK(std::memcmp(&wd, &fd, sizeof wd) == 0);
+    }
+    CHECK(wrap_two_pi(-1e-300) == 0.0);  // rounds up to 2 pi: the guard keeps [0, 2 pi)
 }
 
 TEST_CASE("memos return the function's own bits, telling -0.0 from +0.0") {
