@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "models/processing/altitude_blender.hpp"
@@ -34,8 +35,22 @@ constexpr const char* kSuite[] = {"ins",
                                   "baro_altimeter",
                                   "radio_altimeter"};
 
+// Continuous manoeuvring: climbing right turns and descending left turns of one minute each, a third of the
+// time in transitions, so heading, height, speeds and attitude change on every step (the demo flight has
+// long steady segments, whose unchanged quantities the truth's memos skip).
+FlightProfile manoeuvring() {
+    std::vector<Segment> segments;
+    for (int i = 0; i < 100; ++i) {
+        segments.push_back({SegmentKind::climb, 60.0, 130.0, 1.5, 2.0, 20.0});
+        segments.push_back({SegmentKind::descent, 60.0, 110.0, -1.5, -3.0, 20.0});
+    }
+    ProfileSettings settings;
+    settings.field_elevation_m = 1500.0;
+    return FlightProfile(settings, segments);
+}
+
 struct Suite {
-    FlightProfile truth = FlightProfile::demo();
+    FlightProfile truth;
     std::vector<std::unique_ptr<SensorModel>> sensors;
     SensorModel* ins = nullptr;
     SensorModel* gnss = nullptr;
@@ -46,7 +61,7 @@ struct Suite {
     long step = 0;
     double sink = 0.0;
 
-    Suite() {
+    explicit Suite(FlightProfile profile = FlightProfile::demo()) : truth(std::move(profile)) {
         std::uint64_t seed = 1;
         for (const char* type : kSuite) sensors.push_back(make_sensor(type, {}, seed++));
         ins = sensors[0].get();
@@ -86,6 +101,15 @@ void BM_FullSuite100Hz(benchmark::State& state) {
 }
 BENCHMARK(BM_FullSuite100Hz);
 
+void BM_FullSuiteManoeuvring100Hz(benchmark::State& state) {
+    Suite suite(manoeuvring());
+    for (auto _ : state) suite.tick();
+    benchmark::DoNotOptimize(suite.sink);
+    state.counters["realtime_x"] =
+        benchmark::Counter(static_cast<double>(state.iterations()) * kDt, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_FullSuiteManoeuvring100Hz);
+
 // One hour of flight (360,000 steps) per iteration: the target is < 0.36 s.
 void BM_OneHourOfFlight(benchmark::State& state) {
     for (auto _ : state) {
@@ -103,6 +127,13 @@ void BM_TruthOnly100Hz(benchmark::State& state) {
 }
 BENCHMARK(BM_TruthOnly100Hz);
 
+void BM_TruthOnlyManoeuvring100Hz(benchmark::State& state) {
+    Suite suite(manoeuvring());
+    for (auto _ : state) suite.tick(true);
+    benchmark::DoNotOptimize(suite.sink);
+}
+BENCHMARK(BM_TruthOnlyManoeuvring100Hz);
+
 void BM_SensorStep(benchmark::State& state) {
     FlightProfile truth = FlightProfile::demo();
     auto model = make_sensor(kSuite[state.range(0)], {}, 1);
@@ -115,6 +146,9 @@ void BM_SensorStep(benchmark::State& state) {
         if (++k == states.size()) k = 0;
     }
     state.SetLabel(kSuite[state.range(0)]);
+    // One model alone, the 35 MB of precomputed states streamed from memory included.
+    state.counters["realtime_x"] =
+        benchmark::Counter(static_cast<double>(state.iterations()) * kDt, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SensorStep)->DenseRange(0, 12);
 
