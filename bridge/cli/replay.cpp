@@ -51,17 +51,7 @@ record::RunTotals totals_of(const replay::Replayer& r) {
     t.counters.push_back({"engine", "model_steps", r.model_steps()});
     t.counters.push_back({"replay", "samples", r.samples()});
     t.counters.push_back({"replay", "skipped_unknown_parameter", r.skipped()});
-    for (const auto& ch : r.channels()) {
-        const auto& v = ch.validator().counters();
-        for (const auto& [name, n] : {std::pair{"samples", v.samples},
-                                      {"rejected", v.rejected},
-                                      {"status_invalid", v.status_invalid},
-                                      {"parity_errors", v.parity_errors},
-                                      {"stale_events", v.stale_events},
-                                      {"transitions", v.transitions},
-                                      {"substituted", ch.substituted()}})
-            t.counters.push_back({"parameter:" + ch.config().name, name, n});
-    }
+    record::add_parameter_counters(t, r.channels());
     return t;
 }
 

@@ -110,7 +110,7 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
     e.run();
     std::cout << (tty ? "\x1b[H\x1b[2J" : "") << engine::status_table(e) << '\n';
     const auto summary = summarise(e);
-    std::cout << summary.text();
+    std::cout << summary.text() << engine::substitutions_text(e);
     if (e.interrupted()) std::cout << "(stopped by signal at t = " << e.now_s() << " s)\n";
     if (recorder) {
         recorder->finish(e, summary);
@@ -184,7 +184,8 @@ SYNOPSIS
 DESCRIPTION
   Opens every bus of CONFIG, steps the truth source and the sensor models, and for every parameter:
   decodes the measurement, compares it with its model's reference (residual, test ratio r^2/(k^2 sigma^2),
-  health OK/SUSPECT/FAILED), removes the learnt bias, substitutes the reference when FAILED, applies the
+  health OK/SUSPECT/FAILED), removes the learnt bias, substitutes when FAILED (a [[fusion]] of the other
+  sensors - baro + radio altimeter, INS + GNSS - where one is configured, else the reference), applies the
   fault campaign and republishes on the configured buses. On a terminal a live table shows every
   parameter and bus counter; otherwise a heartbeat line is printed every few seconds. At the end (the
   [bench] duration, or Ctrl-C / SIGTERM) the final table and the fault/detection summary are printed.

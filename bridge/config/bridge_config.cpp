@@ -218,7 +218,8 @@ std::optional<MqttConfig> parse_mqtt(const toml::table& doc, const BenchConfig& 
 BridgeConfig parse_bridge_config(toml::table document, std::string path) {
     BridgeConfig c;
     c.path = std::move(path);
-    check_keys(document, {"bench", "truth", "sensor", "fault", "bus", "parameter", "record", "mqtt", "gpio"},
+    check_keys(document, {"bench", "truth", "sensor", "fault", "bus", "parameter", "record", "mqtt", "gpio",
+                          "fusion"},
                "the configuration");
     c.bench = parse_bench(document);
     c.mqtt = parse_mqtt(document, c.bench);
@@ -242,6 +243,7 @@ BridgeConfig parse_bridge_config(toml::table document, std::string path) {
             c.parameters.push_back(std::move(p));
         }
     }
+    c.fusions = parse_fusions(document, c.parameters);
     c.document = std::move(document);
     return c;
 }

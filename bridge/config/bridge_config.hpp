@@ -8,6 +8,7 @@
 #include <toml++/toml.h>
 #include <vector>
 
+#include "bridge/config/fusion_config.hpp"
 #include "bridge/validate/validator.hpp"
 
 namespace hilgate::config {
@@ -107,6 +108,7 @@ struct BridgeConfig {
     std::optional<MqttConfig> mqtt;  // present when the configuration has an [mqtt] section
     std::vector<BusConfig> buses;
     std::vector<ParameterConfig> parameters;
+    std::vector<FusionConfig> fusions;  // fused substitutes for FAILED parameters
     toml::table document;  // the whole merged document, for the model sections and the record
 };
 

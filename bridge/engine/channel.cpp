@@ -59,10 +59,12 @@ Decision Channel::decide(double measured, const ReferenceValue& ref, double t_s)
         return d;
     }
     d.status = failed_status(config_->failed_status);
-    if (config_->on_failed == config::OnFailed::substitute && ref.available) {
-        d.value = ref.expected;
+    if (config_->on_failed == config::OnFailed::substitute && (ref.fused || ref.available)) {
+        d.value = ref.fused.value_or(ref.expected);
         d.substituted = true;
+        d.fused = ref.fused.has_value();
         ++substituted_;
+        fused_ += d.fused;
         last_substitute_t_ = t_s;
     } else {
         d.value = last_decision_.value;  // hold the last good value, flagged

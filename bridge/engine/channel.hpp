@@ -26,12 +26,14 @@ struct ReferenceValue {
     double expected = 0;
     double sigma = 0;
     bool available = true;
+    std::optional<double> fused;  // what a [[fusion]] of the other sensors makes of it: the first substitute
 };
 
 struct Decision {
     double value = 0;
     PublishStatus status = PublishStatus::normal;
     bool substituted = false;
+    bool fused = false;  // substituted by a fusion of the other sensors, not by the reference model
 };
 
 // A health transition with the parameter it happened to, for the record and the summary.
@@ -59,6 +61,7 @@ public:
     double last_expected() const { return last_expected_; }
     double last_sigma() const { return last_sigma_; }
     std::uint64_t substituted() const { return substituted_; }
+    std::uint64_t fused() const { return fused_; }  // of which from a fusion
 
 private:
     Decision decide(double measured, const ReferenceValue& ref, double t_s);
@@ -70,7 +73,7 @@ private:
     double last_measured_ = 0, last_expected_ = 0, last_sigma_ = 0, last_t_ = 0, last_substitute_t_ = -1e300;
     double min_interval_s_, max_interval_s_;
     Decision last_decision_;
-    std::uint64_t substituted_ = 0;
+    std::uint64_t substituted_ = 0, fused_ = 0;
 };
 
 }  // namespace hilgate::engine

@@ -37,7 +37,8 @@ Json status_json(const Engine& e) {
                           {"ratio", v.filtered_ratio()},
                           {"bias", c.bias().bias()},
                           {"samples", v.counters().samples},
-                          {"substituted", c.substituted()}});
+                          {"substituted", c.substituted()},
+                          {"fused", c.fused()}});
     }
     Json buses = Json::array();
     std::vector<NamedCounter> counters;

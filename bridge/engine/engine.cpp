@@ -146,6 +146,7 @@ double Engine::clock_s() const {
 
 void Engine::on_measurement(std::size_t parameter, const Measurement& m) {
     const Decision d = channels_[parameter].on_measurement(m, refs_->at(parameter, m.t_s), events_, parameter);
+    refs_->observe(parameter, m, channels_[parameter]);
     publish(parameter, d);
     if (observers_.empty()) return;
     const Channel& c = channels_[parameter];

@@ -7,7 +7,7 @@
 namespace hilgate::engine {
 
 References::References(ModelSet models, const config::BridgeConfig& config)
-    : config_(&config), models_(std::move(models)) {
+    : config_(&config), models_(std::move(models)), fusions_(config.fusions, config.parameters.size()) {
     const std::size_t n = config.parameters.size();
     links_.resize(n);
     history_.resize(n);
@@ -25,19 +25,28 @@ References::References(ModelSet models, const config::BridgeConfig& config)
 
 ReferenceValue References::now(std::size_t parameter) const {
     const ModelLink& link = links_[parameter];
-    if (!link.model) return {0, std::numeric_limits<double>::infinity(), false};
+    if (!link.model) return {0, std::numeric_limits<double>::infinity(), false, std::nullopt};
     const auto r = link.model->reference(link.output);
-    return {r.expected, r.sigma, link.model->available(link.output)};
+    return {r.expected, r.sigma, link.model->available(link.output), std::nullopt};
 }
 
 ReferenceValue References::at(std::size_t parameter, double t_s) const {
-    return history_[parameter].at(t_s, config_->parameters[parameter].circular);
+    ReferenceValue r = history_[parameter].at(t_s, config_->parameters[parameter].circular);
+    if (fusions_.covers(parameter)) r.fused = fusions_.substitute(parameter, t_s, models_.state);
+    return r;
+}
+
+void References::observe(std::size_t parameter, const Measurement& m, const Channel& channel) {
+    if (!fusions_.covers(parameter) || channel.validator().health() != validate::Health::ok) return;
+    if (!m.status_valid || !m.parity_ok) return;
+    fusions_.observe(parameter, m.t_s, channel.last_decision().value, m.quantum, models_.state);
 }
 
 void References::step(double t_s) {
     const double dt = t_s - t_s_;
     models_.state = models_.truth->at(t_s);
     for (auto& s : models_.sensors) s.model->step(models_.state, dt);
+    fusions_.step(t_s, models_.state);
     for (std::size_t i = 0; i < history_.size(); ++i) history_[i].push(t_s, now(i));
     t_s_ = t_s;
     ++steps_;

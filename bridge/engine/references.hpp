@@ -7,6 +7,7 @@
 
 #include "bridge/config/bridge_config.hpp"
 #include "bridge/engine/channel.hpp"
+#include "bridge/engine/fusion.hpp"
 #include "bridge/engine/model_set.hpp"
 #include "bridge/engine/reference_history.hpp"
 
@@ -24,7 +25,11 @@ public:
     References(ModelSet models, const config::BridgeConfig& config);
 
     void step(double t_s);  // truth and every sensor to t_s, then each parameter's reference into its history
-    ReferenceValue at(std::size_t parameter, double t_s) const;  // interpolated at a capture time
+    // Interpolated at a capture time, with the fused substitute when a [[fusion]] has this parameter.
+    ReferenceValue at(std::size_t parameter, double t_s) const;
+    // After the channel judged a measurement: a healthy one feeds the fusions (a failed sensor must not).
+    void observe(std::size_t parameter, const Measurement& m, const Channel& channel);
+    const Fusions& fusions() const { return fusions_; }
     const ModelLink& link(std::size_t parameter) const { return links_[parameter]; }
     ModelSet& models() { return models_; }
     const ModelSet& models() const { return models_; }
@@ -38,6 +43,7 @@ private:
     ModelSet models_;
     std::vector<ModelLink> links_;
     std::vector<ReferenceHistory> history_;
+    Fusions fusions_;
     double t_s_ = 0;
     std::uint64_t steps_ = 0;
 };

@@ -28,7 +28,7 @@ std::string status_table(const Engine& e) {
         const auto& v = c.validator();
         const auto& d = c.last_decision();
         std::string why = validate::reasons_text(v.reasons());
-        if (d.substituted) why += why.empty() ? "substituted" : " substituted";
+        if (d.substituted) why += std::string(why.empty() ? "" : " ") + (d.fused ? "fused" : "substituted");
         out += fmt::format("{:<26} {:>12.3f} {:>12.3f} {:>10.3f} {:>8.3f} {:>9.3f} {:>8}  {}{:<8}\x1b[0m {}\n",
                            c.config().name, c.last_measured(), c.last_expected(), v.residual(), c.last_sigma(),
                            v.filtered_ratio(), v.counters().samples, colour(v.health()), validate::to_string(v.health()),
@@ -67,6 +67,16 @@ std::string status_line(const Engine& e) {
     }
     return fmt::format("t={:7.1f}s  parameters OK {} SUSPECT {} FAILED {}  frames in {} out {}", e.now_s(), ok, suspect,
                        failed, in, out);
+}
+
+std::string substitutions_text(const Engine& e) {
+    std::string out;
+    for (const auto& c : e.channels()) {
+        if (c.substituted() == 0) continue;
+        out += fmt::format("  {:<26} {:>7} substitutes, {:>7} fused from the other sensors, {:>7} from the reference\n",
+                           c.config().name, c.substituted(), c.fused(), c.substituted() - c.fused());
+    }
+    return out.empty() ? out : "Substituted while FAILED (stale substitutes keep the stream's rate):\n" + out;
 }
 
 }  // namespace hilgate::engine

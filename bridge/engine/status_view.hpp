@@ -9,5 +9,7 @@ class Engine;
 
 std::string status_table(const Engine& engine);
 std::string status_line(const Engine& engine);
+// What was republished in place of FAILED measurements, per parameter (empty when nothing was).
+std::string substitutions_text(const Engine& engine);
 
 }  // namespace hilgate::engine

@@ -27,7 +27,7 @@ void insert(Statement& q, const engine::SampleRecord& s) {
     q.bind(7, s.sigma).bind(8, s.residual).bind(9, s.ratio);
     q.bind(10, static_cast<std::int64_t>(s.health)).bind(11, static_cast<std::int64_t>(s.reasons));
     q.bind(12, s.decision.value).bind(13, static_cast<std::int64_t>(s.decision.status));
-    q.bind(14, static_cast<std::int64_t>(s.decision.substituted));
+    q.bind(14, static_cast<std::int64_t>(s.decision.substituted ? (s.decision.fused ? 2 : 1) : 0));
     q.exec();
 }
 
@@ -142,6 +142,23 @@ void SqliteRecorder::write_end(const RunTotals& totals, const engine::Summary& s
     db.exec("PRAGMA wal_checkpoint(TRUNCATE)");  // one self-contained file once the run is over
 }
 
+void add_parameter_counters(RunTotals& t, const std::vector<engine::Channel>& channels) {
+    for (const auto& ch : channels) {
+        const std::string scope = "parameter:" + ch.config().name;
+        const auto& v = ch.validator().counters();
+        for (const auto& [name, n] : {std::pair{"samples", v.samples},
+                                      {"rejected", v.rejected},
+                                      {"status_invalid", v.status_invalid},
+                                      {"parity_errors", v.parity_errors},
+                                      {"too_fast", v.too_fast},
+                                      {"stale_events", v.stale_events},
+                                      {"transitions", v.transitions},
+                                      {"substituted", ch.substituted()},
+                                      {"fused", ch.fused()}})
+            t.counters.push_back({scope, name, n});
+    }
+}
+
 RunTotals totals_of(const engine::Engine& e) {
     RunTotals t;
     t.end_s = e.now_s();
@@ -157,19 +174,7 @@ RunTotals totals_of(const engine::Engine& e) {
         p->counters(counters);
         for (const auto& c : counters) t.counters.push_back({scope, std::string(c.name), c.value});
     }
-    for (const auto& ch : e.channels()) {
-        const std::string scope = "parameter:" + ch.config().name;
-        const auto& v = ch.validator().counters();
-        for (const auto& [name, n] : {std::pair{"samples", v.samples},
-                                      {"rejected", v.rejected},
-                                      {"status_invalid", v.status_invalid},
-                                      {"parity_errors", v.parity_errors},
-                                      {"too_fast", v.too_fast},
-                                      {"stale_events", v.stale_events},
-                                      {"transitions", v.transitions},
-                                      {"substituted", ch.substituted()}})
-            t.counters.push_back({scope, name, n});
-    }
+    add_parameter_counters(t, e.channels());
     return t;
 }
 

@@ -13,7 +13,8 @@
 //   parameters(idx, name, model, sensor, unit, circular, source_bus, source_kind, source_label,
 //              gate_sigma, confirm_s, recover_s)
 //   samples(parameter, t_capture_s, t_publish_ns, raw, measured, expected, sigma, residual, ratio, health,
-//           reasons, published, publish_status, substituted)   one row per measurement, parameter = idx
+//           reasons, published, publish_status, substituted)   one row per measurement, parameter = idx;
+//           substituted: 0 no, 1 by the reference model, 2 by a [[fusion]] of the other sensors
 //   health(parameter, t_s, from_health, to_health, reasons)    every health transition
 //   faults(name, target, active, t_s)                          every fault window start (1) and end (0)
 //   fault_windows(name, target, type, start_s, end_s)          the campaign (end_s NULL: never ends)

@@ -53,6 +53,7 @@ void Replayer::feed(const RecordedSample& s) {
     const auto m = streams_.measurement(s);
     engine::Channel& c = channels_[i];
     const auto d = c.on_measurement(m, refs_.at(i, m.t_s), events_, i);
+    refs_.observe(i, m, c);
     ++samples_;
     if (observers_.empty()) return;
     const auto& v = c.validator();

@@ -24,4 +24,8 @@ for b in adc-429 nav-429 ins-can air-data-test-set; do
         fail "$b: lost or malformed data counted"
     fi
 done
+# the failed baro altitude and the GNSS position through its dropout were replaced by fused substitutes
+for p in baro_altitude gnss_latitude; do
+    grep -Eq "^  $p +[0-9]+ substitutes, +[1-9][0-9]* fused" "$out" || fail "$p: no fused substitute"
+done
 echo "demo: PASS with every fault detected"
