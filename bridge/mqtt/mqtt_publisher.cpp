@@ -2,10 +2,18 @@
 
 #include <mosquitto.h>
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
 #include <mutex>
 #include <stdexcept>
 
+#include "bridge/config/config_error.hpp"
 #include "bridge/record/sqlite_recorder.hpp"
 
 namespace hilgate::mqtt {
@@ -19,15 +27,43 @@ void check(int rc, const std::string& what) {
     if (rc != MOSQ_ERR_SUCCESS) throw std::runtime_error("mqtt: " + what + ": " + mosquitto_strerror(rc));
 }
 
-const char* or_null(const std::string& s) { return s.empty() ? nullptr : s.c_str(); }
+const char* or_null(const std::string& s) {
+    return s.empty() ? nullptr : s.c_str();
+}
+
+// A TLS file the bench cannot read is a configuration error, found before anything connects.
+void check_readable(const config::MqttConfig& c, std::string_view key, const std::string& path,
+                    bool directory) {
+    if (path.empty()) return;
+    std::error_code ec;
+    const bool kind_ok =
+        directory ? std::filesystem::is_directory(path, ec) : std::filesystem::is_regular_file(path, ec);
+    if (kind_ok && ::access(path.c_str(), R_OK) == 0) return;
+    const std::string why = !std::filesystem::exists(path, ec) ? "no such file"
+                            : !kind_ok ? (directory ? "not a directory" : "not a file")
+                                       : "not readable";
+    throw config::ConfigError(c.file, c.line, std::string(key) + " '" + path + "': " + why);
+}
+
+// "OpenSSL Error[0]: error:0A000086:SSL routines::certificate verify failed" -> "certificate verify failed".
+std::string openssl_reason(const std::string& line) {
+    const auto colon = line.rfind(':');
+    if (colon == std::string::npos || line.find("OpenSSL") == std::string::npos) return line;
+    const auto start = line.find_first_not_of(' ', colon + 1);
+    return start == std::string::npos ? line : line.substr(start);
+}
 
 }  // namespace
 
-MqttPublisher::MqttPublisher(const config::BridgeConfig& bridge, CommandHandler handler, std::function<void()> notify)
+MqttPublisher::MqttPublisher(const config::BridgeConfig& bridge, CommandHandler handler,
+                             std::function<void()> notify, Log log)
     : config_(*bridge.mqtt),
       topics_{bridge.mqtt->topic_prefix + "/" + bridge.mqtt->bench},
       handler_(std::move(handler)),
       notify_(std::move(notify)),
+      log_(log ? std::move(log)
+               : Log([](const std::string& line) { std::cerr << "hilgate: " << line << std::endl; })),
+      connection_log_(bridge.mqtt->host + ":" + std::to_string(bridge.mqtt->port)),
       gate_(bridge.parameters.size(), bridge.mqtt->rate_hz),
       samples_(kSampleRing),
       transitions_(kHealthRing),
@@ -36,7 +72,8 @@ MqttPublisher::MqttPublisher(const config::BridgeConfig& bridge, CommandHandler 
         names_.push_back(p.name);
         units_.push_back(record::parameter_unit(bridge, p.model));
     }
-    for (std::size_t i = 0; i < health_.size(); ++i) health_[i] = {i, {0, validate::Health::ok, validate::Health::ok, 0}};
+    for (std::size_t i = 0; i < health_.size(); ++i)
+        health_[i] = {i, {0, validate::Health::ok, validate::Health::ok, 0}};
     static std::once_flag init;
     std::call_once(init, [] { mosquitto_lib_init(); });
     mosq_ = mosquitto_new(config_.client_id.c_str(), true, this);
@@ -48,37 +85,99 @@ MqttPublisher::MqttPublisher(const config::BridgeConfig& bridge, CommandHandler 
         throw;
     }
     drain_ = std::thread([this] { drain_loop(); });
+    network_ = std::thread([this] { network_loop(); });
 }
 
 void MqttPublisher::configure() {
     mosquitto_connect_callback_set(mosq_, on_connect_cb);
     mosquitto_disconnect_callback_set(mosq_, on_disconnect_cb);
     mosquitto_message_callback_set(mosq_, on_message_cb);
+    mosquitto_log_callback_set(mosq_, on_log_cb);
+    check(mosquitto_threaded_set(mosq_, true), "threads");  // our network thread runs mosquitto_loop
     if (!config_.username.empty())
-        check(mosquitto_username_pw_set(mosq_, config_.username.c_str(), or_null(config_.password)), "credentials");
+        check(mosquitto_username_pw_set(mosq_, config_.username.c_str(), or_null(config_.password)),
+              "credentials");
     if (config_.tls()) {
+        check_readable(config_, "tls_ca_file", config_.tls_ca_file, false);
+        check_readable(config_, "tls_ca_dir", config_.tls_ca_dir, true);
+        check_readable(config_, "tls_cert_file", config_.tls_cert_file, false);
+        check_readable(config_, "tls_key_file", config_.tls_key_file, false);
         check(mosquitto_tls_set(mosq_, or_null(config_.tls_ca_file), or_null(config_.tls_ca_dir),
                                 or_null(config_.tls_cert_file), or_null(config_.tls_key_file), nullptr),
               "TLS files");
         check(mosquitto_tls_insecure_set(mosq_, config_.tls_insecure), "tls_insecure");
     }
     const std::string offline = status_payload(false, 0, 0, 0, 0);
-    check(mosquitto_will_set(mosq_, topics_.status().c_str(), static_cast<int>(offline.size()), offline.data(), 1, true),
+    check(mosquitto_will_set(mosq_, topics_.status().c_str(), static_cast<int>(offline.size()),
+                             offline.data(), 1, true),
           "last will");
-    check(mosquitto_reconnect_delay_set(mosq_, 1, 5, false), "reconnect delay");  // 1 s, then up to 5 s
-    // Asynchronous: a refused connection now is retried by the loop thread, as after a broker restart.
-    const int rc = mosquitto_connect_async(mosq_, config_.host.c_str(), config_.port, config_.keepalive_s);
-    if (rc != MOSQ_ERR_SUCCESS && rc != MOSQ_ERR_ERRNO) check(rc, "connect to " + config_.host);
-    check(mosquitto_loop_start(mosq_), "network thread");
 }
 
 MqttPublisher::~MqttPublisher() {
     stop_.store(true);
     wake_.notify_one();
     if (drain_.joinable()) drain_.join();  // the drain thread publishes "offline" last
-    mosquitto_disconnect(mosq_);
-    mosquitto_loop_stop(mosq_, false);
+    {
+        const std::lock_guard lock(retry_mutex_);
+        stop_network_.store(true);
+    }
+    retry_wake_.notify_all();
+    if (network_.joinable()) network_.join();  // it sends what is queued, then disconnects
     mosquitto_destroy(mosq_);
+}
+
+// One connection after another until the publisher stops: every failure is retried (1 s, 2 s, ... 5 s apart).
+void MqttPublisher::network_loop() {
+    int attempt = 0;
+    bool open = false;
+    while (!stop_network_.load()) {
+        errno = 0;
+        int rc = MOSQ_ERR_SUCCESS;
+        if (!open) {
+            connack_ = 0;
+            tls_error_.clear();
+            rc = mosquitto_connect_async(mosq_, config_.host.c_str(), config_.port, config_.keepalive_s);
+            open = rc == MOSQ_ERR_SUCCESS;
+        }
+        if (open)
+            rc = mosquitto_loop(mosq_, 1000, 1);  // publishes wake it early (libmosquitto's socket pair)
+        if (rc == MOSQ_ERR_SUCCESS) {
+            if (up_) attempt = 0;
+            continue;
+        }
+        const int os_errno = errno;
+        open = false;
+        connected_.store(false, std::memory_order_release);
+        if (up_) disconnects_.fetch_add(1);
+        if (auto line = connection_log_.failed(failure(rc, os_errno), up_)) log_(*line);
+        up_ = false;
+        wait_to_retry(++attempt);
+    }
+    if (!open) return;
+    mosquitto_disconnect(mosq_);
+    for (int i = 0; i < 20 && mosquitto_loop(mosq_, 100, 1) == MOSQ_ERR_SUCCESS; ++i) {
+    }
+}
+
+ConnectFailure MqttPublisher::failure(int rc, int os_errno) const {
+    if (connack_ != 0) return {ConnectFailure::Kind::refused, connack_, {}};
+    // libmosquitto sets EPROTO for a TLS session that failed; OpenSSL's reason came through the log callback.
+    if (rc == MOSQ_ERR_TLS ||
+        (config_.tls() && (!tls_error_.empty() || (rc == MOSQ_ERR_ERRNO && os_errno == EPROTO))))
+        return {ConnectFailure::Kind::tls, 0,
+                tls_error_.empty() ? "the TLS session failed" : openssl_reason(tls_error_)};
+    if (rc == MOSQ_ERR_CONN_LOST)
+        return {ConnectFailure::Kind::network, 0, "the broker closed the connection"};
+    if (os_errno != 0) return {ConnectFailure::Kind::network, 0, std::strerror(os_errno)};
+    std::string text = mosquitto_strerror(rc);
+    if (!text.empty() && text.back() == '.') text.pop_back();
+    return {ConnectFailure::Kind::network, 0, text};
+}
+
+void MqttPublisher::wait_to_retry(int attempt) {
+    std::unique_lock lock(retry_mutex_);
+    retry_wake_.wait_for(lock, std::chrono::seconds(std::min(attempt, 5)),
+                         [this] { return stop_network_.load(); });
 }
 
 void MqttPublisher::on_sample(const engine::SampleRecord& s) {
@@ -113,14 +212,15 @@ void MqttPublisher::publish(const std::string& topic, const std::string& payload
         not_connected_.fetch_add(1, std::memory_order_relaxed);
         return;
     }
-    const int rc = mosquitto_publish(mosq_, nullptr, topic.c_str(), static_cast<int>(payload.size()), payload.data(),
-                                     qos, retain);
+    const int rc = mosquitto_publish(mosq_, nullptr, topic.c_str(), static_cast<int>(payload.size()),
+                                     payload.data(), qos, retain);
     (rc == MOSQ_ERR_SUCCESS ? published_ : not_connected_).fetch_add(1, std::memory_order_relaxed);
 }
 
 void MqttPublisher::publish_retained_state() {
     publish(topics_.status(),
-            status_payload(true, last_t_s_.load(), published_.load(), throttled_.load(), dropped_.load()), 1, true);
+            status_payload(true, last_t_s_.load(), published_.load(), throttled_.load(), dropped_.load()), 1,
+            true);
     for (const auto& h : health_)
         publish(topics_.health(names_[h.parameter]),
                 health_payload(h.transition.to, h.transition.reasons, h.transition.t_s), 1, true);
@@ -128,7 +228,8 @@ void MqttPublisher::publish_retained_state() {
 
 void MqttPublisher::drain_loop() {
     using Clock = std::chrono::steady_clock;
-    const auto heartbeat = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.heartbeat_s));
+    const auto heartbeat =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.heartbeat_s));
     auto next_beat = Clock::now();
     while (!stop_.load()) {
         if (republish_.exchange(false)) publish_retained_state();
@@ -142,9 +243,10 @@ void MqttPublisher::drain_loop() {
             publish(topics_.value(names_[s.parameter]), value_payload(s, units_[s.parameter]), 0, false);
         });
         if (Clock::now() >= next_beat) {
-            publish(topics_.status(),
-                    status_payload(true, last_t_s_.load(), published_.load(), throttled_.load(), dropped_.load()), 1,
-                    true);
+            publish(
+                topics_.status(),
+                status_payload(true, last_t_s_.load(), published_.load(), throttled_.load(), dropped_.load()),
+                1, true);
             next_beat += heartbeat;
             if (next_beat < Clock::now()) next_beat = Clock::now() + heartbeat;
         }
@@ -156,7 +258,12 @@ void MqttPublisher::drain_loop() {
 
 void MqttPublisher::on_connect_cb(mosquitto* m, void* self, int rc) {
     auto* p = static_cast<MqttPublisher*>(self);
-    if (rc != 0) return;  // refused (credentials, ...): the loop retries
+    if (rc != 0) {  // refused (credentials, ...): the network loop says why and retries
+        p->connack_ = rc;
+        return;
+    }
+    p->up_ = true;
+    if (auto line = p->connection_log_.connected()) p->log_(*line);
     p->connected_.store(true, std::memory_order_release);
     p->connects_.fetch_add(1);
     if (p->config_.commands) mosquitto_subscribe(m, nullptr, p->topics_.commands().c_str(), 1);
@@ -165,14 +272,19 @@ void MqttPublisher::on_connect_cb(mosquitto* m, void* self, int rc) {
 }
 
 void MqttPublisher::on_disconnect_cb(mosquitto*, void* self, int) {
+    static_cast<MqttPublisher*>(self)->connected_.store(false, std::memory_order_release);
+}
+
+void MqttPublisher::on_log_cb(mosquitto*, void* self, int level, const char* text) {
     auto* p = static_cast<MqttPublisher*>(self);
-    p->connected_.store(false, std::memory_order_release);
-    p->disconnects_.fetch_add(1);
+    // libmosquitto logs OpenSSL's reasons as errors: the first of an attempt is the one to report.
+    if ((level & MOSQ_LOG_ERR) && text && p->tls_error_.empty()) p->tls_error_ = text;
 }
 
 void MqttPublisher::on_message_cb(mosquitto*, void* self, const mosquitto_message* m) {
     auto* p = static_cast<MqttPublisher*>(self);
-    const std::string_view payload(static_cast<const char*>(m->payload), static_cast<std::size_t>(m->payloadlen));
+    const std::string_view payload(static_cast<const char*>(m->payload),
+                                   static_cast<std::size_t>(m->payloadlen));
     auto request = command_request(p->topics_, m->topic, payload);
     if (!request) return;
     {
@@ -188,13 +300,13 @@ void MqttPublisher::on_message_cb(mosquitto*, void* self, const mosquitto_messag
 }
 
 MqttCounters MqttPublisher::counters() const {
-    return {published_.load(), throttled_.load(), dropped_.load(), not_connected_.load(),
+    return {published_.load(), throttled_.load(),   dropped_.load(), not_connected_.load(),
             connects_.load(),  disconnects_.load(), commands_.load()};
 }
 
 std::string MqttPublisher::describe() const {
-    return std::string(config_.tls() ? "mqtts://" : "mqtt://") + config_.host + ":" + std::to_string(config_.port) +
-           ", topics " + topics_.base + "/<parameter>, " + topics_.status() +
+    return std::string(config_.tls() ? "mqtts://" : "mqtt://") + config_.host + ":" +
+           std::to_string(config_.port) + ", topics " + topics_.base + "/<parameter>, " + topics_.status() +
            (config_.commands ? ", commands on " + topics_.commands() : "");
 }
 

@@ -2,9 +2,10 @@
 // Publishes a running bench to an MQTT broker (libmosquitto; topics in topics.hpp) and takes control requests
 // from it. Three threads: the engine's frame path only copies samples and transitions into preallocated
 // rings (rate gate first; a full ring is counted); a drain thread formats and hands them to libmosquitto;
-// libmosquitto's own network thread (mosquitto_loop_start) sends, keeps alive and reconnects after a broker
-// restart (retained status and health are republished on every connect). Commands from the broker are queued
-// and run on the engine's thread (on the next sample or transition) through the control socket's handler.
+// a network thread runs libmosquitto's loop: it sends, keeps alive, and reconnects after any failure (a
+// broker restart, a refused password, a TLS error: libmosquitto's own loop gives up for good on TLS errors),
+// saying each change of state once (connection_log.hpp). Retained status and health are republished on every
+// connect. Commands from the broker are queued and run on the engine's thread through the control handler.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -17,6 +18,7 @@
 
 #include "bridge/config/bridge_config.hpp"
 #include "bridge/engine/observer.hpp"
+#include "bridge/mqtt/connection_log.hpp"
 #include "bridge/mqtt/topics.hpp"
 #include "bridge/record/spsc_ring.hpp"
 
@@ -36,15 +38,19 @@ struct MqttCounters {
 };
 
 class MqttPublisher final : public engine::RunObserver {
-public:
+  public:
     // A control request line -> its JSON reply (engine::handle_control on the running engine).
     using CommandHandler = std::function<std::string(std::string_view request)>;
 
-    // Connects in the background: a broker that is down now is retried like one that restarts later.
-    // Throws std::runtime_error for settings libmosquitto refuses (TLS files, ...).
-    // `notify` is called on libmosquitto's thread when commands wait: the owner arranges run_commands() on the
-    // engine thread (Engine::post), so a command runs at once even on a bench that receives no samples.
-    MqttPublisher(const config::BridgeConfig& bridge, CommandHandler handler, std::function<void()> notify);
+    // Connects in the background: a broker that is down now is retried like one that restarts later, and so
+    // is one that refuses the credentials or the TLS handshake (the bench runs on; `log` says why, once).
+    // Throws ConfigError ([mqtt] file:line) for a TLS file that cannot be read, std::runtime_error for
+    // settings libmosquitto refuses. `log` gets one line per connection change (stderr by default).
+    // `notify` is called on libmosquitto's thread when commands wait: the owner arranges run_commands() on
+    // the engine thread (Engine::post), so a command runs at once even on a bench that receives no samples.
+    using Log = std::function<void(const std::string& line)>;
+    MqttPublisher(const config::BridgeConfig& bridge, CommandHandler handler, std::function<void()> notify,
+                  Log log = {});
     ~MqttPublisher() override;  // publishes "offline", flushes, disconnects
     MqttPublisher(const MqttPublisher&) = delete;
     MqttPublisher& operator=(const MqttPublisher&) = delete;
@@ -57,13 +63,18 @@ public:
     void run_commands();
     MqttCounters counters() const;
     std::string describe() const;  // "mqtt://host:port, topics hilgate/<bench>/..."
+    bool connected() const { return connected_.load(std::memory_order_acquire); }
 
-private:
+  private:
     static void on_connect_cb(mosquitto*, void* self, int rc);
     static void on_disconnect_cb(mosquitto*, void* self, int rc);
     static void on_message_cb(mosquitto*, void* self, const mosquitto_message* m);
+    static void on_log_cb(mosquitto*, void* self, int level, const char* text);
     void configure();
     void drain_loop();
+    void network_loop();
+    ConnectFailure failure(int rc, int os_errno) const;
+    void wait_to_retry(int attempt);
     void publish(const std::string& topic, const std::string& payload, int qos, bool retain);
     void publish_retained_state();
 
@@ -72,20 +83,28 @@ private:
     std::vector<std::string> names_, units_;
     CommandHandler handler_;
     std::function<void()> notify_;
+    Log log_;
+    ConnectionLog connection_log_;  // network thread only
+    int connack_ = 0;               // network thread: the refusal code of the last CONNACK
+    bool up_ = false;               // network thread: the broker accepted this connection
+    std::string tls_error_;         // network thread: libmosquitto's last error line (OpenSSL's reason)
     mosquitto* mosq_ = nullptr;
     RateGate gate_;  // engine thread only
     record::SpscRing<engine::SampleRecord> samples_;
     record::SpscRing<engine::HealthEvent> transitions_;
     std::vector<engine::HealthEvent> health_;  // drain thread: the latest per parameter, for reconnects
     std::atomic<double> last_t_s_{0};
-    std::atomic<bool> connected_{false}, republish_{false}, stop_{false}, commands_pending_{false};
+    std::atomic<bool> connected_{false}, republish_{false}, stop_{false}, commands_pending_{false},
+        stop_network_{false};
     std::atomic<std::uint64_t> published_{0}, throttled_{0}, dropped_{0}, not_connected_{0}, connects_{0},
         disconnects_{0}, commands_{0};
     std::mutex command_mutex_;
     std::deque<std::string> command_queue_;  // broker thread -> engine thread
     std::mutex wake_mutex_;
     std::condition_variable wake_;
-    std::thread drain_;
+    std::mutex retry_mutex_;
+    std::condition_variable retry_wake_;
+    std::thread drain_, network_;
 };
 
 }  // namespace hilgate::mqtt
