@@ -142,9 +142,13 @@ FlightProfile::FlightProfile(ProfileSettings settings, std::vector<Segment> segm
     nodes_.push_back(with_radii(first));
 }
 
-std::size_t FlightProfile::segment_at(double t_s) const {
+std::size_t FlightProfile::segment_at(double t_s) {
+    // Successive calls fall in the same segment: test the last one before searching.
+    const std::size_t h = segment_hint_;
+    if (starts_[h] <= t_s && (h + 1 == starts_.size() || t_s < starts_[h + 1])) return h;
     auto it = std::upper_bound(starts_.begin(), starts_.end(), t_s);
-    return it == starts_.begin() ? 0 : static_cast<std::size_t>(it - starts_.begin()) - 1;
+    segment_hint_ = it == starts_.begin() ? 0 : static_cast<std::size_t>(it - starts_.begin()) - 1;
+    return segment_hint_;
 }
 
 FlightProfile::Command FlightProfile::command(const Channel& c, std::size_t i, double tau) const {

@@ -85,7 +85,7 @@ class FlightProfile final : public TruthSource {
         double cos_psi, sin_psi;  // both the position integration and the motion need them
     };
     Command command(const Channel& c, std::size_t segment, double tau) const;
-    std::size_t segment_at(double t_s) const;
+    std::size_t segment_at(double t_s);
     // The memo remembers sin/cos of the heading: unchanged outside turns.
     Kinematics kinematics(double t_s, SinCosMemo& psi);
     void ground_velocity(const Kinematics& k, double& v_n, double& v_e) const;
@@ -105,6 +105,7 @@ class FlightProfile final : public TruthSource {
     std::vector<Node> nodes_;                      // at integer seconds
     TruthMemo memo_;          // its heading memo also serves the heading at the state's own time
     SinCosMemo mid_heading_;  // the heading at Simpson midpoints
+    std::size_t segment_hint_ = 0;
     Memo2<atan2_rad> flight_path_angle_;
     Memo<atan_rad> bank_angle_;
 };
