@@ -23,7 +23,7 @@ echo
 "$harness" "${common[@]}" --hilgate "$build/hilgate" --fifo 50 --record off "$@" | grep -v '^targets' || true
 for fifo in 0 50; do
     echo
-    "$harness" "${common[@]}" --baseline --fifo $fifo "$@" | grep -v '^targets' || true
+    "$harness" "${common[@]}" --baseline --warmup 1 --fifo $fifo "$@" | grep -v '^targets' || true
 done
 echo "done: $(uptime)"
 exit $status

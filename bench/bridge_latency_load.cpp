@@ -264,6 +264,11 @@ LoadResult summarise_load(const LoadPlan& plan, const BusCounters& start, const 
         const auto out = at(totals, sut, "frames_out"), read = at(totals, sut, "readback_frames");
         r.can_in_flight += (emulated > received ? emulated - received : 0) + (out > read ? out - read : 0);
     }
+    for (const auto& [bus, values] : totals) {
+        if (bus.rfind("out", 0) == 0) r.a429_write_drops += at(totals, bus, "write_drops");
+        if (bus.rfind("in", 0) == 0)
+            r.a429_input_errors += at(totals, bus, "framing_errors") + at(totals, bus, "overruns");
+    }
     for (int d = 0; d < plan.modbus_devices; ++d) {
         const auto bus = modbus_bus(d);
         r.modbus_polls_per_s +=

@@ -53,6 +53,9 @@ struct LoadResult {
     std::uint64_t can_in_flight = 0;  // sent and not yet read when hilgate stopped (not lost: it stopped)
     std::uint64_t modbus_polls = 0, modbus_values = 0, modbus_failed = 0;  // run totals, all devices
     std::uint64_t record_samples = 0, record_dropped = 0;
+    std::uint64_t a429_write_drops =
+        0;  // republished frames hilgate could not write (output pty full), run total
+    std::uint64_t a429_input_errors = 0;  // framing errors and overruns on the ARINC-429 inputs, run total
     bool counters_seen = false;
 };
 
