@@ -394,14 +394,15 @@ void print_load(const LoadPlan& plan, const RunResult& r) {
     const LoadResult& l = r.load;
     const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
     std::printf(
-        "%-14s CAN %d x %.0f frames/s planned: %.0f in / %.0f out per bus per s measured, run %llu "
+        "%-14s CAN %d x %.0f frames/s planned: %.0f in / %.0f out per bus per s measured%s, run %llu "
         "emulated %llu in %llu out %llu read back, lost %llu (%llu in flight at the stop); Modbus %d x "
         "%.0f Hz: %.1f polls/s per device, %llu polls %llu values %llu failed; record %llu samples %llu "
         "dropped; ARINC-429 write drops %llu, input errors %llu; exit %d, summary %s\n",
-        "", plan.can_buses, plan.can_rate_planned(), l.can_in_per_s, l.can_out_per_s, u(l.can_emulated),
-        u(l.can_in), u(l.can_out), u(l.can_readback), u(l.can_lost), u(l.can_in_flight), plan.modbus_devices,
-        plan.modbus_hz, l.modbus_polls_per_s, u(l.modbus_polls), u(l.modbus_values), u(l.modbus_failed),
-        u(l.record_samples), u(l.record_dropped), u(l.a429_write_drops), u(l.a429_input_errors), r.exit_code,
+        "", plan.can_buses, plan.can_rate_planned(), l.can_in_per_s, l.can_out_per_s,
+        l.counters_seen ? "" : " (NO control-socket sample)", u(l.can_emulated), u(l.can_in), u(l.can_out),
+        u(l.can_readback), u(l.can_lost), u(l.can_in_flight), plan.modbus_devices, plan.modbus_hz,
+        l.modbus_polls_per_s, u(l.modbus_polls), u(l.modbus_values), u(l.modbus_failed), u(l.record_samples),
+        u(l.record_dropped), u(l.a429_write_drops), u(l.a429_input_errors), r.exit_code,
         !r.summary_printed    ? "MISSING"
         : r.stopped_by_signal ? "printed after SIGINT"
                               : "printed, NO SIGINT");

@@ -248,12 +248,12 @@ LoadResult summarise_load(const LoadPlan& plan, const BusCounters& start, const 
                           double window_s, const BusCounters& totals) {
     LoadResult r;
     r.window_s = window_s;
-    r.counters_seen = !totals.empty() && !end.empty();
+    r.counters_seen = !start.empty() && !end.empty() && window_s > 0;
+    const double per_s = r.counters_seen ? 1.0 / window_s : 0.0;  // rates stay 0 when a sample is missing
     for (int k = 0; k < plan.can_buses; ++k) {
         const auto in = can_sensor_bus(k), sut = can_sut_bus(k);
-        r.can_in_per_s += static_cast<double>(delta(start, end, in, "frames_in")) / window_s / plan.can_buses;
-        r.can_out_per_s +=
-            static_cast<double>(delta(start, end, sut, "frames_out")) / window_s / plan.can_buses;
+        r.can_in_per_s += static_cast<double>(delta(start, end, in, "frames_in")) * per_s / plan.can_buses;
+        r.can_out_per_s += static_cast<double>(delta(start, end, sut, "frames_out")) * per_s / plan.can_buses;
         r.can_emulated += at(totals, in, "emulated_out");
         r.can_in += at(totals, in, "frames_in");
         r.can_out += at(totals, sut, "frames_out");
@@ -264,15 +264,15 @@ LoadResult summarise_load(const LoadPlan& plan, const BusCounters& start, const 
         const auto out = at(totals, sut, "frames_out"), read = at(totals, sut, "readback_frames");
         r.can_in_flight += (emulated > received ? emulated - received : 0) + (out > read ? out - read : 0);
     }
-    for (const auto& [bus, values] : totals) {
-        if (bus.rfind("out", 0) == 0) r.a429_write_drops += at(totals, bus, "write_drops");
-        if (bus.rfind("in", 0) == 0)
-            r.a429_input_errors += at(totals, bus, "framing_errors") + at(totals, bus, "overruns");
+    for (const auto& [bus, values] : totals) {  // in0.., out0..: the ARINC-429 converters
+        const auto value = [&](const char* key) { return values.count(key) ? values.at(key) : 0; };
+        if (bus.rfind("out", 0) == 0) r.a429_write_drops += value("write_drops");
+        if (bus.rfind("in", 0) == 0) r.a429_input_errors += value("framing_errors") + value("overruns");
     }
     for (int d = 0; d < plan.modbus_devices; ++d) {
         const auto bus = modbus_bus(d);
         r.modbus_polls_per_s +=
-            static_cast<double>(delta(start, end, bus, "polls")) / window_s / plan.modbus_devices;
+            static_cast<double>(delta(start, end, bus, "polls")) * per_s / plan.modbus_devices;
         r.modbus_polls += at(totals, bus, "polls");
         r.modbus_values += at(totals, bus, "values_in");
         r.modbus_failed += at(totals, bus, "failed_polls") + at(totals, bus, "queue_dropped");

@@ -56,7 +56,7 @@ struct LoadResult {
     std::uint64_t a429_write_drops =
         0;  // republished frames hilgate could not write (output pty full), run total
     std::uint64_t a429_input_errors = 0;  // framing errors and overruns on the ARINC-429 inputs, run total
-    bool counters_seen = false;
+    bool counters_seen = false;           // both control-socket samples were read: the rates mean something
 };
 
 LoadResult summarise_load(const LoadPlan& plan, const BusCounters& start, const BusCounters& end,
