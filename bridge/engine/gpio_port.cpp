@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <iostream>
+#include <stdexcept>
 #include <sys/epoll.h>
+#include <sys/timerfd.h>
+#include <unistd.h>
 
 #include "bridge/config/toml_reader.hpp"
 #include "bridge/gpio/gpio_config.hpp"
@@ -17,7 +20,9 @@ GpioPort::GpioPort(const config::BusConfig& bus, std::uint16_t index, bool open_
     parameter_of_input_.resize(gpio_.inputs.size());
 }
 
-GpioPort::~GpioPort() = default;
+GpioPort::~GpioPort() {
+    if (timer_fd_ >= 0) ::close(timer_fd_);
+}
 
 Intervals GpioPort::bind_input(std::size_t parameter, const config::ParameterConfig&, const config::Binding& b) {
     config::check_keys(b.spec, {"input"}, "a source binding on a gpio bus");
@@ -48,14 +53,35 @@ void GpioPort::attach(EventLoop& loop, PortHost& host) {
     if (!io_) return;
     for (const auto& source : io_->event_sources())
         loop.add(source.fd, EPOLLIN, [this, input = source.input](std::uint32_t) { io_->on_readable(input, *this); });
-    // Debounce windows and pulse trains run on deadlines; a 1 ms timer serves them (only when there are any).
+    // Debounce windows and pulse trains run on deadlines: a timerfd armed at the next one (flush() re-arms it
+    // after every loop turn), so the loop sleeps until then instead of polling.
     const bool timed = !gpio_.pulses.empty() ||
                        std::any_of(gpio_.inputs.begin(), gpio_.inputs.end(), [](const auto& in) { return in.debounce.count() > 0; });
-    if (timed)
-        loop.every(1'000'000, [this](std::uint64_t) {
+    if (timed) {
+        timer_fd_ = ::timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
+        if (timer_fd_ < 0) throw std::runtime_error("bus '" + config().name + "': timerfd_create failed");
+        loop.add(timer_fd_, EPOLLIN, [this](std::uint32_t) {
+            std::uint64_t expirations;
+            [[maybe_unused]] auto n = ::read(timer_fd_, &expirations, sizeof expirations);
+            armed_.reset();
             if (const auto d = io_->next_deadline(); d && *d <= clock_.now()) io_->on_time(*this);
         });
+    }
     io_->start(*this);  // each input's level as its first sample
+}
+
+void GpioPort::flush() {
+    if (timer_fd_ < 0) return;
+    const auto deadline = io_->next_deadline();
+    if (deadline == armed_) return;
+    itimerspec spec{};  // all zero: disarmed
+    if (deadline) {
+        const auto ns = std::max<std::int64_t>(deadline->count(), 1);  // 0 would disarm; a past time fires at once
+        spec.it_value.tv_sec = ns / 1'000'000'000;
+        spec.it_value.tv_nsec = ns % 1'000'000'000;
+    }
+    if (::timerfd_settime(timer_fd_, TFD_TIMER_ABSTIME, &spec, nullptr) == 0) armed_ = deadline;
+    else ++errors_;
 }
 
 void GpioPort::on_sample(const gpio::DiscreteSample& sample) {

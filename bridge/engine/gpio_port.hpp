@@ -23,6 +23,7 @@ public:
     void start() override;
     void attach(EventLoop& loop, PortHost& host) override;
     void publish(std::size_t, const Decision&, validate::Health) override {}
+    void flush() override;  // re-arms the deadline timer when the next debounce / pulse deadline moved
     void on_fault(std::string_view name, std::string_view target, bool active) override;
     std::string describe() const override;
     void counters(std::vector<NamedCounter>& out) const override;
@@ -43,6 +44,8 @@ private:
     std::vector<std::optional<std::size_t>> parameter_of_input_;  // per gpio_.inputs
     std::uint64_t events_ = 0, errors_ = 0;
     PortHost* host_ = nullptr;
+    int timer_fd_ = -1;  // a timerfd at the next deadline (absolute CLOCK_MONOTONIC), when any are configured
+    std::optional<gpio::Timestamp> armed_;
 };
 
 }  // namespace hilgate::engine

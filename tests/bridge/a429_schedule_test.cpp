@@ -18,7 +18,7 @@ std::string error_of(std::string_view text) {
 TEST_CASE("schedule: the example file parses into its seven words") {
     auto s =
         load_schedule(std::string(HILGATE_SOURCE_DIR) + "/examples/a429-schedule.toml", LabelDb::builtin());
-    REQUIRE_MESSAGE(s.has_value(), s.error());
+    REQUIRE_MESSAGE(s.has_value(), (s ? std::string() : s.error()));  // error() of a success is UB
     REQUIRE(s->words.size() == 7);
     CHECK(s->words[0].def->name == "pressure_altitude");
     CHECK(s->words[0].source.kind == SourceKind::ramp);

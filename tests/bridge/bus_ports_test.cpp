@@ -270,3 +270,35 @@ TEST_CASE("gpio port: an input is a 0/1 source and its trigger an event; an outp
     port.on_fault("drift baro.altitude_m", "baro.altitude_m", false);
     CHECK(fake.line("gpiochip0", 1).physical == 1);
 }
+
+TEST_CASE("gpio port: a debounced edge is delivered when its window ends, by the deadline timer alone") {
+    gpio::FakeGpioBackend fake;
+    fake.add_chip("gpiochip0", "test", {"WOW"});
+    config::BusConfig bus;
+    bus.name = "discretes";
+    bus.kind = config::BusKind::gpio;
+    bus.extra = toml::parse(R"(
+        [[input]]
+        parameter = "wow"
+        line = "gpiochip0:WOW"
+        debounce = "20ms"
+    )");
+    GpioPort port(bus, 0, true, &fake);
+    config::ParameterConfig p;
+    config::Binding b;
+    b.bus = "discretes";
+    b.spec = toml::table{{"input", "wow"}};
+    port.bind_input(0, p, b);
+    port.start();
+    EventLoop loop;
+    Host host;
+    port.attach(loop, host);
+    loop.after_dispatch([&] { port.flush(); });  // as the engine does: re-arms the timer at the next deadline
+    REQUIRE(host.measurements.size() == 1);
+    gpio::MonotonicClock clock;
+    fake.drive("gpiochip0", 0, 1, clock.now());
+    // The edge opens a 20 ms window; nothing else reads the line, so only the timer can end it.
+    run_until(loop, [&] { return host.measurements.size() >= 2; });
+    REQUIRE(host.measurements.size() == 2);
+    CHECK(host.measurements[1].value == 1);
+}

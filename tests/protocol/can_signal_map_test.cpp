@@ -89,7 +89,7 @@ VAL_ 801 Status 0 "fail" 1 "no_data" 2 "test" 3 "normal" ;
 
 TEST_CASE("the DBC importer reads messages, signals, multiplexing and value names") {
     const auto map = parse_dbc(kTestDbc);
-    REQUIRE_MESSAGE(map, map.error().message);
+    REQUIRE_MESSAGE(map, (map ? std::string() : map.error().message));  // error() of a success is UB
     REQUIRE(map->messages.size() == 2);
     const MessageDef* air = map->find(801, false);
     REQUIRE(air);
