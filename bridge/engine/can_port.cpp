@@ -210,12 +210,15 @@ void CanPort::deliver(const can::CanFrame& f) {
         return;
     }
     const auto value = canas::value_of(*message);
-    if (!value || value->count != 1 || (value->type != canas::DataType::float_ && type != b.type)) {
+    if (!value || value->count != 1) {
         ++counters_.decode_errors;
         return;
     }
+    // The data type field describes the payload: decode by it (a node may send LONG where FLOAT was bound),
+    // and count the difference, which usually means the binding or the node's configuration is wrong.
+    if (value->type != b.type) ++counters_.type_mismatches;
     m.value = b.unit.to_si(value->element[0]);
-    m.quantum = b.type == canas::DataType::float_ ? 0.0 : b.unit.scale;  // integers: one count
+    m.quantum = value->type == canas::DataType::float_ ? 0.0 : b.unit.scale;  // integers: one count
     host_->on_measurement(b.parameter, m);
 }
 
@@ -294,6 +297,7 @@ void CanPort::counters(std::vector<NamedCounter>& out) const {
                            {"emulated_out", c.emulated_out},
                            {"unknown_ids", c.unknown_ids},
                            {"decode_errors", c.decode_errors},
+                           {"type_mismatches", c.type_mismatches},
                            {"lost", c.lost},
                            {"repeated", c.repeated},
                            {"out_of_range", c.out_of_range},

@@ -23,6 +23,7 @@ struct CanPortCounters {
     std::uint64_t frames_in = 0;
     std::uint64_t unknown_ids = 0;    // frames whose id no parameter is bound to (filters keep these rare)
     std::uint64_t decode_errors = 0;  // bound ids whose payload is not CANaerospace of a numeric type
+    std::uint64_t type_mismatches = 0;  // decoded, but of another data type than the binding's
     std::uint64_t lost = 0, repeated = 0;  // message-code sequence errors on bound ids
     std::uint64_t frames_out = 0;
     std::uint64_t out_of_range = 0;  // values the data type cannot carry (not sent, counted)

@@ -26,7 +26,7 @@ struct ReferenceValue {
     double expected = 0;
     double sigma = 0;
     bool available = true;
-    std::optional<double> fused;  // what a [[fusion]] of the other sensors makes of it: the first substitute
+    std::optional<double> fused = std::nullopt;  // what a [[fusion]] of the other sensors makes of it: the first substitute
 };
 
 struct Decision {

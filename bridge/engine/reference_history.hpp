@@ -23,7 +23,7 @@ public:
     // Linear interpolation between the steps around t_s; the oldest / newest outside the window. `circular`
     // interpolates angles in degrees across the 0/360 wrap.
     ReferenceValue at(double t_s, bool circular) const {
-        if (size_ == 0) return {0, 0, false, std::nullopt};
+        if (size_ == 0) return {0, 0, false};
         const Entry* newer = &entries_[head_];
         if (t_s >= newer->t_s) return newer->ref;
         for (std::size_t i = 1; i < size_; ++i) {
@@ -33,7 +33,7 @@ public:
                 double delta = newer->ref.expected - older->ref.expected;
                 if (circular) delta -= 360.0 * std::floor((delta + 180.0) / 360.0);
                 return {older->ref.expected + f * delta, older->ref.sigma + f * (newer->ref.sigma - older->ref.sigma),
-                        older->ref.available && newer->ref.available, std::nullopt};
+                        older->ref.available && newer->ref.available};
             }
             newer = older;
         }

@@ -25,9 +25,9 @@ References::References(ModelSet models, const config::BridgeConfig& config)
 
 ReferenceValue References::now(std::size_t parameter) const {
     const ModelLink& link = links_[parameter];
-    if (!link.model) return {0, std::numeric_limits<double>::infinity(), false, std::nullopt};
+    if (!link.model) return {0, std::numeric_limits<double>::infinity(), false};
     const auto r = link.model->reference(link.output);
-    return {r.expected, r.sigma, link.model->available(link.output), std::nullopt};
+    return {r.expected, r.sigma, link.model->available(link.output)};
 }
 
 ReferenceValue References::at(std::size_t parameter, double t_s) const {

@@ -120,9 +120,10 @@ TEST_CASE("can port: CANaerospace frames from another node become measurements, 
     REQUIRE((*peer)->send(canas_frame(311, 9, 0, 1, {})));                       // NODATA: no computed data
     REQUIRE((*peer)->send(canas_frame(311, 9, 1, 3, {0x00, 0x00, 0x00, 0x07})));  // ERROR, and code 2 lost
     REQUIRE((*peer)->send(canas_frame(312, 9, 2, 0, {0x3F, 0x80, 0x00, 0x00})));  // not bound: filtered out
-    run_until(loop, [&] { return host.measurements.size() >= 3; });
+    REQUIRE((*peer)->send(canas_frame(311, 9, 6, 4, {0xFF, 0xFE})));  // SHORT -2 where FLOAT is bound
+    run_until(loop, [&] { return host.measurements.size() >= 4; });
 
-    REQUIRE(host.measurements.size() == 3);
+    REQUIRE(host.measurements.size() == 4);
     CHECK(host.parameters[0] == 3);
     CHECK(host.measurements[0].value == doctest::Approx(2.5));
     CHECK(host.measurements[0].status_valid);
@@ -133,9 +134,15 @@ TEST_CASE("can port: CANaerospace frames from another node become measurements, 
     CHECK_FALSE(host.measurements[1].failure_declared);
     CHECK_FALSE(host.measurements[2].status_valid);
     CHECK(host.measurements[2].failure_declared);
-    CHECK(port.counters().frames_in == 3);
+    // decoded by the frame's own type, one count its resolution, and the mismatch counted
+    CHECK(host.measurements[3].value == doctest::Approx(-2.0));
+    CHECK(host.measurements[3].quantum == doctest::Approx(1.0));
+    CHECK(host.measurements[0].quantum == 0.0);
+    CHECK(port.counters().type_mismatches == 1);
+    CHECK(port.counters().decode_errors == 0);
+    CHECK(port.counters().frames_in == 4);
     CHECK(port.counters().lost == 1);
-    REQUIRE(host.frames.size() == 3);
+    REQUIRE(host.frames.size() == 4);
     CHECK(host.frames[0].kind == FrameKind::can_frame);
     CHECK(host.frames[0].id == 311);
     CHECK(host.frames[0].len == 8);

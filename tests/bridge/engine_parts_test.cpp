@@ -13,18 +13,18 @@ using namespace hilgate::engine;
 
 TEST_CASE("reference history interpolates at the capture time, across the 0/360 wrap for angles") {
     ReferenceHistory h;
-    h.push(0.00, {10.0, 1.0, true, {}});
-    h.push(0.01, {20.0, 3.0, true, {}});
+    h.push(0.00, {10.0, 1.0, true});
+    h.push(0.01, {20.0, 3.0, true});
     CHECK(h.at(0.005, false).expected == doctest::Approx(15.0));
     CHECK(h.at(0.005, false).sigma == doctest::Approx(2.0));
     CHECK(h.at(0.02, false).expected == 20.0);  // newer than the newest: the newest
     CHECK(h.at(-1.0, false).expected == 10.0);  // older than the oldest: the oldest
     ReferenceHistory a;
-    a.push(0.0, {359.0, 0.1, true, {}});
-    a.push(1.0, {1.0, 0.1, true, {}});
+    a.push(0.0, {359.0, 0.1, true});
+    a.push(1.0, {1.0, 0.1, true});
     CHECK(a.at(0.5, true).expected == doctest::Approx(360.0));  // not 180
     ReferenceHistory many;
-    for (int i = 0; i < 200; ++i) many.push(i * 0.01, {static_cast<double>(i), 0, true, {}});
+    for (int i = 0; i < 200; ++i) many.push(i * 0.01, {static_cast<double>(i), 0, true});
     CHECK(many.at(1.905, false).expected == doctest::Approx(190.5));
 }
 
@@ -38,7 +38,7 @@ TEST_CASE("channel: healthy values pass corrected; FAILED substitutes the refere
     std::vector<HealthEvent> events;
     Measurement m;
     m.value = 100.5;
-    const ReferenceValue ref{100.0, 1.0, true, {}};
+    const ReferenceValue ref{100.0, 1.0, true};
     Decision d = c.on_measurement(m, ref, events, 0);
     CHECK(d.value == 100.5);
     CHECK(d.status == PublishStatus::normal);
@@ -60,7 +60,7 @@ TEST_CASE("channel: circular residuals wrap at 360 degrees") {
     std::vector<HealthEvent> events;
     Measurement m;
     m.value = 359.9;
-    c.on_measurement(m, {0.1, 1.0, true, {}}, events, 0);
+    c.on_measurement(m, {0.1, 1.0, true}, events, 0);
     CHECK(c.validator().residual() == doctest::Approx(-0.2));
     CHECK(events.empty());
 }
