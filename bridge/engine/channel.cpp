@@ -79,8 +79,13 @@ std::optional<Decision> Channel::on_tick(double t_s, const ReferenceValue& ref, 
     // The sensor went quiet: keep the system under test fed at the stream's nominal interval.
     const double interval = max_interval_s_ > 0 ? 0.5 * (min_interval_s_ + max_interval_s_) : 0.1;
     if (t_s - last_substitute_t_ < interval) return std::nullopt;
+    const bool heard = validator_.counters().samples > 0;
+    if (!heard && validator_.health() != validate::Health::failed) return std::nullopt;  // nothing to hold yet
     last_expected_ = ref.expected;
     last_decision_ = decide(last_measured_, ref, t_s);
+    // A silent source has no computed data: a held or passed value goes out flagged, never as fresh data.
+    if (!last_decision_.substituted && last_decision_.status == PublishStatus::normal)
+        last_decision_.status = PublishStatus::ncd;
     last_substitute_t_ = t_s;
     return last_decision_;
 }

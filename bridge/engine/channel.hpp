@@ -49,7 +49,8 @@ public:
 
     Decision on_measurement(const Measurement& m, const ReferenceValue& ref, std::vector<HealthEvent>& events,
                             std::size_t index);
-    // Staleness between samples; returns a decision to republish when a substitute is due (stale + substitute).
+    // Staleness between samples; while stale, returns a decision to republish at the stream's nominal interval:
+    // the substitute once FAILED, before that (or with on_failed = pass / hold) the last value flagged NCD.
     std::optional<Decision> on_tick(double t_s, const ReferenceValue& ref, std::vector<HealthEvent>& events,
                                     std::size_t index);
 

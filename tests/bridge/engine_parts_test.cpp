@@ -142,3 +142,37 @@ TEST_CASE("campaign: a named event (a GPIO trigger) starts the faults waiting fo
     CHECK(*c.apply("baro.altitude_m", 11.0, 100.0) == 100.0);
     CHECK(*c.apply("baro.altitude_m", 13.0, 100.0) == doctest::Approx(150.0));
 }
+
+TEST_CASE("channel: a silent stream is held flagged NCD until FAILED, never republished as fresh data") {
+    config::ParameterConfig p;
+    p.on_failed = config::OnFailed::pass;
+    p.correction.remove_bias = false;
+    p.validation.confirm_s = 1.0;
+    Channel c(p, 0.05, 0.1, 0.0);  // stale after stale_factor x 100 ms
+    std::vector<HealthEvent> events;
+    const ReferenceValue ref{7.0, 1.0, true};
+    // Never heard: nothing goes out before the stream is declared FAILED, then only flagged.
+    bool failed_seen = false;
+    for (double t = 0.01; t < 0.6; t += 0.01) {
+        const auto d = c.on_tick(t, ref, events, 0);
+        failed_seen |= c.validator().health() == validate::Health::failed;
+        if (!failed_seen) CHECK_FALSE(d);
+        if (d) CHECK(d->status == PublishStatus::ncd);
+    }
+    CHECK(failed_seen);
+    Measurement m;
+    m.t_s = 1.0;
+    m.value = 7.5;
+    c.on_measurement(m, ref, events, 0);
+    // Quiet again: the last value is held at the nominal interval, flagged.
+    int held = 0;
+    for (double t = 1.01; t < 1.8; t += 0.01) {
+        if (const auto d = c.on_tick(t, ref, events, 0)) {
+            ++held;
+            CHECK(d->value == 7.5);
+            CHECK(d->status == PublishStatus::ncd);
+            CHECK_FALSE(d->substituted);
+        }
+    }
+    CHECK(held > 0);
+}
