@@ -96,7 +96,7 @@ int replay_record(const ReplayArgs& args) {
         const auto base = report::write_report_beside(out);
         std::cout << "Record: " << out << "\nReport: " << base << ".html, " << base << ".json\n";
     }
-    return summary.passed() ? 0 : 1;
+    return summary.verdict() == "PASS" ? 0 : 1;
 }
 
 // The CAN buses of CONFIG as SocketCAN interfaces, routed by the log's interface names.

@@ -109,7 +109,8 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
     if (mqtt) std::cerr << "  mqtt: " << mqtt->describe() << '\n';
     e.run();
     std::cout << (tty ? "\x1b[H\x1b[2J" : "") << engine::status_table(e) << '\n';
-    const auto summary = summarise(e);
+    auto summary = summarise(e);
+    if (e.interrupted()) summary.stopped_early();
     std::cout << summary.text() << engine::substitutions_text(e);
     if (e.interrupted()) std::cout << "(stopped by signal at t = " << e.now_s() << " s)\n";
     if (recorder) {
@@ -120,7 +121,7 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
         std::cout << "Record: " << db_path << " (" << c.samples_written << " samples, " << c.samples_dropped
                   << " dropped)\nReport: " << base << ".html, " << base << ".json\n";
     }
-    return verdict_sets_exit && !summary.passed() ? 1 : 0;
+    return verdict_sets_exit && summary.verdict() != "PASS" ? 1 : 0;
 }
 
 int run(int argc, char** argv) {

@@ -9,9 +9,21 @@ using validate::Health;
 
 bool Summary::passed() const {
     for (const auto& f : faults)
-        if (!f.detected_s) return false;
+        if (!f.detected_s && !f.open) return false;
     return false_alarms.empty() && faults_without_parameter.empty();
 }
+
+bool Summary::complete() const {
+    for (const auto& f : faults)
+        if (f.open) return false;
+    return not_reached.empty();
+}
+
+void Summary::stopped_early() {
+    for (auto& f : faults) f.open = !f.detected_s && end_s < f.fault.end_s;
+}
+
+std::string_view Summary::verdict() const { return !passed() ? "FAIL" : complete() ? "PASS" : "INCOMPLETE"; }
 
 std::string Summary::text() const {
     std::string out = "Faults injected and detected:\n";
@@ -24,14 +36,20 @@ std::string Summary::text() const {
                                f.parameter, window, *f.detected_s - f.fault.start_s, f.reasons);
             out += f.recovered_s ? fmt::format(", recovered at {:.1f} s\n", *f.recovered_s) : "\n";
         } else {
-            out += fmt::format("  MISSED    {:<22} {:<8} on {:<24} {:<14}\n", f.fault.name, f.fault.type, f.parameter, window);
+            out += fmt::format("  {:<9} {:<22} {:<8} on {:<24} {:<14}{}\n", f.open ? "OPEN" : "MISSED", f.fault.name,
+                               f.fault.type, f.parameter, window, f.open ? " (the run ended inside its window)" : "");
         }
     }
+    for (const auto& w : not_reached)
+        out += fmt::format("  NOT RUN   {:<22} {:<8} {}, after the run ended at {:.1f} s\n", w.name, w.type,
+                           std::isinf(w.start_s) ? "waits for its trigger" : fmt::format("starts at {:.1f} s", w.start_s),
+                           end_s);
     for (const auto& t : faults_without_parameter) out += "  UNCHECKED " + t + ": no parameter validates this output\n";
     out += fmt::format("False alarms (FAILED with no fault): {}\n", false_alarms.size());
     for (const auto& a : false_alarms) out += fmt::format("  {} at {:.2f} s ({})\n", a.parameter, a.t_s, a.reasons);
     out += fmt::format("Suspect episodes that cleared by themselves: {}\n", suspect_events);
-    out += passed() ? "VERDICT: PASS\n" : "VERDICT: FAIL\n";
+    out += fmt::format("VERDICT: {}\n", verdict());
+    if (verdict() == "INCOMPLETE") out += "  (nothing failed, but the campaign did not finish: run it to its end)\n";
     return out;
 }
 
@@ -39,13 +57,17 @@ Summary summarise(const std::vector<FaultWindow>& windows, const std::vector<Hea
                   const std::vector<std::string>& parameter_models, const std::vector<std::string>& parameter_names,
                   double end_s, double grace_s) {
     Summary s;
+    s.end_s = end_s;
     const auto explained = [&](std::size_t parameter, double t) {
         for (const auto& w : windows)
             if (w.target == parameter_models[parameter] && t >= w.start_s && t <= w.end_s + grace_s) return true;
         return false;
     };
     for (const auto& w : windows) {
-        if (w.start_s > end_s) continue;  // scheduled after the run ended
+        if (w.start_s > end_s) {  // scheduled after the run ended
+            s.not_reached.push_back(w);
+            continue;
+        }
         bool any = false;
         for (std::size_t p = 0; p < parameter_models.size(); ++p) {
             if (parameter_models[p] != w.target) continue;

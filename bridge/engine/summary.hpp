@@ -17,6 +17,7 @@ struct FaultOutcome {
     std::optional<double> detected_s;  // first FAILED at or after the start
     std::optional<double> recovered_s;  // first OK after the end
     std::string reasons;                // why it was declared failed
+    bool open = false;                  // not detected, and the run was stopped inside its window: not judged
 };
 
 struct FalseAlarm {
@@ -30,7 +31,13 @@ struct Summary {
     std::vector<FalseAlarm> false_alarms;
     std::vector<std::string> faults_without_parameter;  // a window whose target no parameter validates
     std::size_t suspect_events = 0;                     // SUSPECT episodes that did not become FAILED
-    bool passed() const;
+    std::vector<FaultWindow> not_reached;               // scheduled to start after the run ended
+    double end_s = 0;
+    // A run stopped by a signal: a fault whose window was still open and not yet detected is not judged.
+    void stopped_early();
+    bool passed() const;    // nothing missed, no false alarm: over what the run reached
+    bool complete() const;  // every scheduled fault started and was judged
+    std::string_view verdict() const;  // PASS, FAIL, or INCOMPLETE (passed but not complete: stopped early)
     std::string text() const;
 };
 

@@ -134,7 +134,7 @@ void SqliteRecorder::write_end(const RunTotals& totals, const engine::Summary& s
     put("interrupted", totals.interrupted ? "1" : "0");
     put("complete", complete ? "1" : "0");
     if (complete) {
-        put("verdict", summary.passed() ? "PASS" : "FAIL");
+        put("verdict", std::string(summary.verdict()));
         put("summary_text", summary.text());
         put("suspect_events", std::to_string(summary.suspect_events));
     }

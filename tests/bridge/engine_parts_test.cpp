@@ -112,6 +112,36 @@ TEST_CASE("summary: detection times, misses and false alarms") {
     CHECK_FALSE(s.passed());
 }
 
+TEST_CASE("summary: a run stopped early is INCOMPLETE, not PASS: faults not reached or still open are listed") {
+    using validate::Health;
+    const std::vector<FaultWindow> windows{{"drift baro", "baro.altitude_m", "drift", 100, 200},
+                                           {"bias dop", "dop.gs", "bias", 300, 350}};
+    const std::vector<std::string> models{"baro.altitude_m", "dop.gs"};
+    const std::vector<std::string> names{"baro", "doppler"};
+    // Stopped at 150 s: the drift is running and not yet detected, the bias never started.
+    Summary s = summarise(windows, {}, models, names, 150, 10);
+    CHECK(s.verdict() == "FAIL");  // judged as if the run had ended there: the drift was missed
+    s.stopped_early();
+    CHECK(s.passed());
+    CHECK_FALSE(s.complete());
+    CHECK(s.verdict() == "INCOMPLETE");
+    CHECK(s.text().find("OPEN      drift baro") != std::string::npos);
+    CHECK(s.text().find("NOT RUN   bias dop") != std::string::npos);
+    CHECK(s.text().find("VERDICT: INCOMPLETE") != std::string::npos);
+    // Detected before the stop: judged; the one not reached still makes it incomplete.
+    s = summarise(windows, {{0, {120, Health::suspect, Health::failed, validate::kResidual}}}, models, names, 150, 10);
+    s.stopped_early();
+    CHECK(s.faults[0].detected_s);
+    CHECK_FALSE(s.faults[0].open);
+    CHECK(s.verdict() == "INCOMPLETE");
+    // Run to its end: PASS only when every fault was reached and detected.
+    s = summarise(windows,
+                  {{0, {120, Health::suspect, Health::failed, validate::kResidual}},
+                   {1, {301, Health::suspect, Health::failed, validate::kResidual}}},
+                  models, names, 400, 10);
+    CHECK(s.verdict() == "PASS");
+}
+
 TEST_CASE("campaign: a named event (a GPIO trigger) starts the faults waiting for it, relative to its time") {
     const auto config = config::parse_bridge_config(toml::parse(R"(
         [[sensor]]

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Ctrl-C (SIGINT) and SIGTERM end `hilgate run` cleanly while it records: exit 0, the summary says it was
 stopped by a signal, and the record is finished (meta complete = 1, interrupted = 1) with its report beside
-it. The recorder, Modbus and poller threads must not take the signal and kill the process."""
+it, and its verdict is INCOMPLETE (faults not reached). The recorder, Modbus and poller threads must not take
+the signal and kill the process."""
 import os, re, signal, socket, sqlite3, subprocess, sys, tempfile, time
 
 h = os.environ["HILGATE"]
@@ -33,6 +34,10 @@ with tempfile.TemporaryDirectory(dir=os.environ.get("HILGATE_BUILD_DIR")) as d:
         meta = dict(sqlite3.connect(db).execute("SELECT key, value FROM meta"))
         if meta.get("complete") != "1" or meta.get("interrupted") != "1":
             sys.exit(f"FAIL: {sig.name}: record not finished: {meta}")
+        # 4 s of a 680 s campaign: nothing failed, but the faults were never reached - not a PASS
+        if "VERDICT: INCOMPLETE" not in out or "NOT RUN" not in out or meta.get("verdict") != "INCOMPLETE":
+            print(out[-3000:])
+            sys.exit(f"FAIL: {sig.name}: a run stopped before its campaign is not INCOMPLETE ({meta.get('verdict')})")
         if not os.path.getsize(db[:-3] + ".html"):
             sys.exit(f"FAIL: {sig.name}: no report")
         samples = sqlite3.connect(db).execute("SELECT COUNT(*) FROM samples").fetchone()[0]
