@@ -1,7 +1,14 @@
 #include "bridge/replay/recorded_stream.hpp"
 
+#include <cmath>
+#include <memory>
+
 #include "bridge/config/toml_reader.hpp"
+#include "bridge/engine/can_port.hpp"
+#include "bridge/engine/modbus_binding.hpp"
+#include "bridge/engine/modbus_client_port.hpp"
 #include "drivers/arinc429/word.hpp"
+#include "drivers/can/canaerospace.hpp"
 #include "drivers/units.hpp"
 
 namespace hilgate::replay {
@@ -19,10 +26,74 @@ StreamEncoding a429_encoding(const a429::LabelDb& db, const config::Binding& b) 
     if (!def) throw ConfigError(b.file, b.line, "label " + *label_text + " is not in the label database");
     const auto unit = units::to_si(def->unit);
     if (!unit) throw ConfigError(b.file, b.line, "label " + *label_text + " has no SI conversion");
-    return {def, unit->scale * def->resolution(), def->min_interval_ms / 1000.0, def->max_interval_ms / 1000.0};
+    return {def, unit->scale * def->resolution(), def->min_interval_ms / 1000.0,
+            def->max_interval_ms / 1000.0};
 }
 
+// CAN and Modbus-client sources: the stream's intervals from the live port's bind_input (the same checks and
+// defaults; a poll schedule is wall-clock time, scaled by the speed as the engine scales it).
+class PortEncodings {
+  public:
+    explicit PortEncodings(const config::BridgeConfig& config) : config_(config) {
+        for (std::size_t b = 0; b < config.buses.size(); ++b) {
+            const auto& bus = config.buses[b];
+            const auto index = static_cast<std::uint16_t>(b);
+            if (bus.kind == config::BusKind::can)
+                ports_.push_back(std::make_unique<engine::CanPort>(bus, index, false));
+            else if (bus.kind == config::BusKind::modbus_client)
+                ports_.push_back(std::make_unique<engine::ModbusClientPort>(bus, index, false));
+            else
+                ports_.push_back(nullptr);
+        }
+    }
+
+    std::optional<StreamEncoding> encoding(std::size_t bus, std::size_t parameter) {
+        if (!ports_[bus]) return std::nullopt;
+        const auto& p = config_.parameters[parameter];
+        auto intervals = ports_[bus]->bind_input(parameter, p, *p.source);
+        if (intervals.wall_clock)
+            intervals.min_s *= config_.bench.speed, intervals.max_s *= config_.bench.speed;
+        StreamEncoding e;
+        e.min_interval_s = intervals.min_s;
+        e.max_interval_s = intervals.max_s;
+        const bool can = config_.buses[bus].kind == config::BusKind::can;
+        e.quantum_si = can ? can_quantum_si(*p.source) : modbus_quantum_si(p, *p.source);
+        e.nan_is_no_data = can;
+        return e;
+    }
+
+  private:
+    const config::BridgeConfig& config_;
+    std::vector<std::unique_ptr<engine::BusPort>> ports_;  // by bus index; null for other kinds
+};
+
 }  // namespace
+
+// CanPort::deliver's resolution for a frame of the binding's type, with CanPort::resolve's reading of type
+// and unit (its Bound is private). The record keeps no frame type: a frame of another type (type_mismatches)
+// replays with the binding's.
+double can_quantum_si(const config::Binding& b) {
+    const auto type = config::get<std::string>(b.spec, "type").value_or("FLOAT");
+    if (type == canas::layout_of(static_cast<std::uint8_t>(canas::DataType::float_))->name) return 0.0;
+    const canas::Parameter* standard = nullptr;
+    if (auto name = config::get<std::string>(b.spec, "name"))
+        for (const auto& row : canas::standard_parameters())
+            if (row.name == *name) standard = &row;
+    if (auto id = config::get<std::int64_t>(b.spec, "id"))
+        standard = canas::find_parameter(static_cast<std::uint16_t>(*id & 0x7FF));
+    const auto unit = units::to_si(
+        config::get<std::string>(b.spec, "unit").value_or(standard ? std::string(standard->unit) : ""));
+    return unit ? unit->scale : 0.0;  // bind_input has refused a unit without a conversion
+}
+
+double modbus_quantum_si(const config::ParameterConfig& p, const config::Binding& b) {
+    // ModbusClientPort::on_readable's resolution; register_binding is the port's own reading of the keys.
+    const auto r = engine::register_binding(
+        b, p.name,
+        {modbus::Table::holding, modbus::Table::input, modbus::Table::coil, modbus::Table::discrete});
+    const bool floating = r.entry.type == modbus::ValueType::f32 || r.entry.type == modbus::ValueType::f64;
+    return floating ? 0.0 : r.unit.scale * r.entry.scale;
+}
 
 RecordedStreams::RecordedStreams(const config::BridgeConfig& config) {
     dbs_.reserve(config.buses.size());  // stable addresses: encodings point into them
@@ -36,12 +107,17 @@ RecordedStreams::RecordedStreams(const config::BridgeConfig& config) {
         dbs_.push_back(std::move(*db));
     }
     encodings_.resize(config.parameters.size());
+    PortEncodings ports(config);
     for (std::size_t i = 0; i < config.parameters.size(); ++i) {
         const auto& p = config.parameters[i];
         if (!p.source) continue;
-        for (std::size_t b = 0; b < config.buses.size(); ++b)
-            if (config.buses[b].name == p.source->bus && config.buses[b].kind == config::BusKind::a429)
+        for (std::size_t b = 0; b < config.buses.size(); ++b) {
+            if (config.buses[b].name != p.source->bus) continue;
+            if (config.buses[b].kind == config::BusKind::a429)
                 encodings_[i] = a429_encoding(dbs_[b], *p.source);
+            else if (auto e = ports.encoding(b, i))
+                encodings_[i] = *e;
+        }
     }
 }
 
@@ -52,6 +128,12 @@ engine::Measurement RecordedStreams::measurement(const RecordedSample& s) const 
     m.raw = s.raw;
     const StreamEncoding& e = encodings_[s.parameter];
     m.quantum = e.quantum_si;
+    // The port's NODATA / ERROR (NaN, no resolution); the record cannot tell the two apart (both raw 0):
+    // NODATA.
+    if (e.nan_is_no_data && std::isnan(s.measured)) {
+        m.status_valid = false;
+        m.quantum = 0;
+    }
     if (e.label) {  // the same reading of the word as the ARINC-429 port's
         const auto meaning = e.label->ssm[a429::ssm_of(s.raw)];
         m.status_valid = a429::ssm_valid(meaning);

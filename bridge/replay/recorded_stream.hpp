@@ -1,7 +1,9 @@
 #pragma once
 // How a recorded sample becomes a Measurement again. The record keeps the SI value and the raw bus word; the
 // bus encoding of the parameter's source (resolution, SSM meanings, parity, the stream's intervals) comes
-// from the configuration, resolved as the ports resolve it. Pure after construction.
+// from the configuration, resolved as the ports resolve it: ARINC-429 from the label database, CAN and
+// Modbus-client intervals from the live port's own bind_input (on a port that opens nothing), their
+// resolution as the port computes it. Pure after construction.
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -23,18 +25,25 @@ struct RecordedSample {
 
 struct StreamEncoding {
     const a429::LabelDef* label = nullptr;  // ARINC-429 sources; null: the raw value carries no status
-    double quantum_si = 0;
+    double quantum_si = 0;                  // Measurement::quantum: one count of an integer on the bus, in SI
     double min_interval_s = 0, max_interval_s = 0;
+    bool nan_is_no_data =
+        false;  // CANaerospace: NODATA / ERROR frames reach the channel as NaN, status invalid
 };
 
+// The resolution the live ports give a sample (CanPort::deliver, ModbusClientPort::on_readable): one count
+// of an integer type in SI, 0 for floating-point types. The binding has passed the port's bind_input.
+double can_quantum_si(const config::Binding& b);
+double modbus_quantum_si(const config::ParameterConfig& p, const config::Binding& b);
+
 class RecordedStreams {
-public:
+  public:
     // Throws ConfigError (file:line) when a source binding does not resolve, as `hilgate check` would.
     explicit RecordedStreams(const config::BridgeConfig& config);
     engine::Measurement measurement(const RecordedSample& s) const;
     const StreamEncoding& encoding(std::size_t parameter) const { return encodings_[parameter]; }
 
-private:
+  private:
     std::vector<a429::LabelDb> dbs_;  // per a429 bus with its own labels file (index by bus)
     std::vector<StreamEncoding> encodings_;
 };

@@ -2,6 +2,7 @@
 // What replay reads from a RUN.db: the configuration it ran with, the fault campaign as it happened, the end
 // time, and the samples streamed in arrival order (a long run does not have to fit in memory).
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -26,10 +27,13 @@ RecordingInfo read_info(record::Database& db);
 // Calls f(const RecordedSample&) for every sample in arrival order; returns how many.
 template <typename F>
 std::uint64_t for_each_sample(record::Database& db, F&& f) {
-    auto q = db.prepare("SELECT parameter, t_capture_s, measured, raw, t_publish_ns, health FROM samples ORDER BY rowid");
+    auto q = db.prepare(
+        "SELECT parameter, t_capture_s, measured, raw, t_publish_ns, health FROM samples ORDER BY rowid");
     std::uint64_t n = 0;
     while (q.step()) {
-        f(RecordedSample{static_cast<std::uint32_t>(q.integer(0)), q.real(1), q.real(2),
+        // SQLite stores a NaN (a CAN NODATA / ERROR sample) as NULL, which column_double would read as 0.
+        const double measured = q.is_null(2) ? std::numeric_limits<double>::quiet_NaN() : q.real(2);
+        f(RecordedSample{static_cast<std::uint32_t>(q.integer(0)), q.real(1), measured,
                          static_cast<std::uint32_t>(q.integer(3)), q.integer(4),
                          static_cast<std::uint8_t>(q.integer(5))});
         ++n;

@@ -6,7 +6,7 @@ set -euo pipefail
 h=${HILGATE:?}
 src=${HILGATE_SOURCE_DIR:?}
 dir=$(mktemp -d "${HILGATE_BUILD_DIR:-/tmp}/replay-test.XXXXXX")
-trap 'rm -rf "$dir"' EXIT
+trap '[ -n "${KEEP:-}" ] || rm -rf "$dir"' EXIT
 fail() { cat "$dir"/*.out 2>/dev/null | tail -40; echo "FAIL: $*" >&2; exit 1; }
 
 device_port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
@@ -29,10 +29,20 @@ q = "SELECT parameter, t_capture_s, health FROM samples ORDER BY rowid"
 a, b = live.execute(q).fetchall(), rep.execute(q).fetchall()
 assert len(a) == len(b) and len(a) > 10000, (len(a), len(b))
 assert a == b, next((x, y) for x, y in zip(a, b) if x != y)
-# Corrected values too, where the replay knows the bus encoding (ARINC-429: resolution, SSM, parity); other
-# sources replay without their quantisation term, so their learnt bias may differ in the last digits.
+# Sigma for every source where the reference is the same (see below): the replay reads each bus encoding as
+# the live port did (ARINC-429 resolution, SSM and parity; CAN and Modbus resolution, NODATA, intervals).
+q = ("SELECT p.source_kind, s.expected, s.sigma FROM samples s JOIN parameters p ON p.idx = s.parameter "
+     "ORDER BY s.rowid")
+a, b = live.execute(q).fetchall(), rep.execute(q).fetchall()
+same = [(x, y) for x, y in zip(a, b) if x[1] == y[1]]
+assert len(same) > 0.95 * len(a) and all(x == y for x, y in same), next((x, y) for x, y in same if x != y)
+assert {"a429", "can", "modbus-client"} <= {row[0] for row in a}, set(row[0] for row in a)
+# Corrected values for the sources whose capture time is a model step (ARINC-429, CAN from the emulated
+# sensors). A polled Modbus value is captured at a wall-clock time, which the live model tick can lag by a
+# step: live compares it with the previous step's reference, replay with the one at its capture time, and
+# the learnt bias then differs in the last digits.
 q = ("SELECT s.published FROM samples s JOIN parameters p ON p.idx = s.parameter "
-     "WHERE p.source_kind = 'a429' ORDER BY s.rowid")
+     "WHERE p.source_kind IN ('a429', 'can') ORDER BY s.rowid")
 a, b = live.execute(q).fetchall(), rep.execute(q).fetchall()
 assert len(a) > 10000 and a == b, next((x, y) for x, y in zip(a, b) if x != y)
 assert rep.execute("SELECT value FROM meta WHERE key = 'replay_of'").fetchone()[0] == sys.argv[1]
