@@ -129,18 +129,24 @@ MqttPublisher::~MqttPublisher() {
 // One connection after another until the publisher stops: every failure is retried (1 s, 2 s, ... 5 s apart).
 void MqttPublisher::network_loop() {
     int attempt = 0;
-    bool open = false;
+    bool open = false, started = false;
     while (!stop_network_.load()) {
-        errno = 0;
         int rc = MOSQ_ERR_SUCCESS;
         if (!open) {
             connack_ = 0;
-            tls_error_.clear();
-            rc = mosquitto_connect_async(mosq_, config_.host.c_str(), config_.port, config_.keepalive_s);
+            set_error_line({});
+            errno = 0;
+            // connect_async only once: it remakes the socket pair that other threads' publishes write to.
+            rc = started ? mosquitto_reconnect_async(mosq_)
+                         : mosquitto_connect_async(mosq_, config_.host.c_str(), config_.port,
+                                                   config_.keepalive_s);
+            started = true;
             open = rc == MOSQ_ERR_SUCCESS;
         }
-        if (open)
+        if (open) {
+            errno = 0;
             rc = mosquitto_loop(mosq_, 1000, 1);  // publishes wake it early (libmosquitto's socket pair)
+        }
         if (rc == MOSQ_ERR_SUCCESS) {
             if (up_) attempt = 0;
             continue;
@@ -160,18 +166,29 @@ void MqttPublisher::network_loop() {
 }
 
 ConnectFailure MqttPublisher::failure(int rc, int os_errno) const {
+    const std::string tls_error = error_line();
     if (connack_ != 0) return {ConnectFailure::Kind::refused, connack_, {}};
     // libmosquitto sets EPROTO for a TLS session that failed; OpenSSL's reason came through the log callback.
     if (rc == MOSQ_ERR_TLS ||
-        (config_.tls() && (!tls_error_.empty() || (rc == MOSQ_ERR_ERRNO && os_errno == EPROTO))))
+        (config_.tls() && (!tls_error.empty() || (rc == MOSQ_ERR_ERRNO && os_errno == EPROTO))))
         return {ConnectFailure::Kind::tls, 0,
-                tls_error_.empty() ? "the TLS session failed" : openssl_reason(tls_error_)};
+                tls_error.empty() ? "the TLS session failed" : openssl_reason(tls_error)};
     if (rc == MOSQ_ERR_CONN_LOST)
         return {ConnectFailure::Kind::network, 0, "the broker closed the connection"};
     if (os_errno != 0) return {ConnectFailure::Kind::network, 0, std::strerror(os_errno)};
     std::string text = mosquitto_strerror(rc);
     if (!text.empty() && text.back() == '.') text.pop_back();
     return {ConnectFailure::Kind::network, 0, text};
+}
+
+void MqttPublisher::set_error_line(std::string line) {
+    const std::lock_guard lock(error_mutex_);
+    error_line_ = std::move(line);
+}
+
+std::string MqttPublisher::error_line() const {
+    const std::lock_guard lock(error_mutex_);
+    return error_line_;
 }
 
 void MqttPublisher::wait_to_retry(int attempt) {
@@ -278,7 +295,9 @@ void MqttPublisher::on_disconnect_cb(mosquitto*, void* self, int) {
 void MqttPublisher::on_log_cb(mosquitto*, void* self, int level, const char* text) {
     auto* p = static_cast<MqttPublisher*>(self);
     // libmosquitto logs OpenSSL's reasons as errors: the first of an attempt is the one to report.
-    if ((level & MOSQ_LOG_ERR) && text && p->tls_error_.empty()) p->tls_error_ = text;
+    if (!(level & MOSQ_LOG_ERR) || !text) return;
+    const std::lock_guard lock(p->error_mutex_);  // it may log from a publishing thread too
+    if (p->error_line_.empty()) p->error_line_ = text;
 }
 
 void MqttPublisher::on_message_cb(mosquitto*, void* self, const mosquitto_message* m) {

@@ -75,6 +75,8 @@ class MqttPublisher final : public engine::RunObserver {
     void network_loop();
     ConnectFailure failure(int rc, int os_errno) const;
     void wait_to_retry(int attempt);
+    void set_error_line(std::string line);
+    std::string error_line() const;
     void publish(const std::string& topic, const std::string& payload, int qos, bool retain);
     void publish_retained_state();
 
@@ -87,7 +89,8 @@ class MqttPublisher final : public engine::RunObserver {
     ConnectionLog connection_log_;  // network thread only
     int connack_ = 0;               // network thread: the refusal code of the last CONNACK
     bool up_ = false;               // network thread: the broker accepted this connection
-    std::string tls_error_;         // network thread: libmosquitto's last error line (OpenSSL's reason)
+    mutable std::mutex error_mutex_;
+    std::string error_line_;  // libmosquitto's first error line of this attempt (OpenSSL's reason)
     mosquitto* mosq_ = nullptr;
     RateGate gate_;  // engine thread only
     record::SpscRing<engine::SampleRecord> samples_;
