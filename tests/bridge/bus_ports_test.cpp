@@ -97,6 +97,14 @@ void run_until(EventLoop& loop, F done) {
     loop.run();
 }
 
+config::BusConfig gpio_bus(std::string_view table) {
+    config::BusConfig bus;
+    bus.name = "discretes";
+    bus.kind = config::BusKind::gpio;
+    bus.extra = toml::parse(table);
+    return bus;
+}
+
 }  // namespace
 
 TEST_CASE("can port: CANaerospace frames from another node become measurements, status types map to flags") {
@@ -233,10 +241,7 @@ TEST_CASE("modbus client port: polls its (emulated) device over TCP and delivers
 TEST_CASE("gpio port: an input is a 0/1 source and its trigger an event; an output follows a fault's target") {
     gpio::FakeGpioBackend fake;
     fake.add_chip("gpiochip0", "test", {"WOW", "RELAY"});
-    config::BusConfig bus;
-    bus.name = "discretes";
-    bus.kind = config::BusKind::gpio;
-    bus.extra = toml::parse(R"(
+    const auto bus = gpio_bus(R"(
         [[input]]
         parameter = "wow"
         line = "gpiochip0:WOW"
@@ -281,21 +286,15 @@ TEST_CASE("gpio port: an input is a 0/1 source and its trigger an event; an outp
 TEST_CASE("gpio port: a debounced edge is delivered when its window ends, by the deadline timer alone") {
     gpio::FakeGpioBackend fake;
     fake.add_chip("gpiochip0", "test", {"WOW"});
-    config::BusConfig bus;
-    bus.name = "discretes";
-    bus.kind = config::BusKind::gpio;
-    bus.extra = toml::parse(R"(
+    GpioPort port(gpio_bus(R"(
         [[input]]
         parameter = "wow"
         line = "gpiochip0:WOW"
         debounce = "20ms"
-    )");
-    GpioPort port(bus, 0, true, &fake);
+    )"),
+                  0, true, &fake);
     config::ParameterConfig p;
-    config::Binding b;
-    b.bus = "discretes";
-    b.spec = toml::table{{"input", "wow"}};
-    port.bind_input(0, p, b);
+    port.bind_input(0, p, binding(toml::table{{"input", "wow"}}));
     port.start();
     EventLoop loop;
     Host host;
