@@ -26,6 +26,7 @@ std::string value_payload(const engine::SampleRecord& s, std::string_view unit) 
                 {"unit", unit},
                 {"status", to_string(s.decision.status)},
                 {"substituted", s.decision.substituted},
+                {"fused", s.decision.fused},  // the substitute came from a [[fusion]] of the other sensors
                 {"health", validate::to_string(s.health)},
                 {"reasons", validate::reasons_text(s.reasons)},
                 {"t_capture_s", s.t_capture_s},

@@ -25,7 +25,7 @@ TEST_CASE("mqtt: the value payload carries the decision, the unit and both times
     s.measured = 1500.25;
     s.health = validate::Health::failed;
     s.reasons = validate::kResidual | validate::kStale;
-    s.decision = {1499.5, engine::PublishStatus::ncd, true};
+    s.decision = {1499.5, engine::PublishStatus::ncd, true, true};
     s.sigma = std::numeric_limits<double>::infinity();
     const auto j = nlohmann::json::parse(mqtt::value_payload(s, "m"));
     CHECK(j["value"] == 1499.5);
@@ -33,6 +33,7 @@ TEST_CASE("mqtt: the value payload carries the decision, the unit and both times
     CHECK(j["unit"] == "m");
     CHECK(j["status"] == "ncd");
     CHECK(j["substituted"] == true);
+    CHECK(j["fused"] == true);
     CHECK(j["health"] == "FAILED");
     CHECK(j["reasons"] == "residual+stale");
     CHECK(j["t_capture_s"] == 12.5);
