@@ -86,7 +86,14 @@ std::unique_ptr<can::CanBus> CanPort::open_transport() {
     return std::move(*opened);
 }
 
-CanPort::Bound CanPort::resolve(std::size_t parameter, const config::Binding& b, bool input) const {
+void apply_data_type(Measurement& m, canas::DataType type, const units::Conversion& unit) {
+    const bool no_value = type == canas::DataType::nodata || type == canas::DataType::error;
+    m.status_valid = !no_value;
+    m.failure_declared = type == canas::DataType::error;
+    m.quantum = no_value || type == canas::DataType::float_ ? 0.0 : unit.scale;  // integers: one count
+}
+
+CanBinding read_can_binding(const config::Binding& b, bool input) {
     const std::string_view what = input ? "a source binding on a can bus" : "a publish binding on a can bus";
     if (input) config::check_keys(b.spec, {"id", "name", "type", "unit", "min_interval_ms", "max_interval_ms"}, what);
     else config::check_keys(b.spec, {"id", "name", "type", "unit"}, what);
@@ -110,11 +117,11 @@ CanPort::Bound CanPort::resolve(std::size_t parameter, const config::Binding& b,
     std::string unit_text = config::get<std::string>(b.spec, "unit").value_or(standard ? std::string(standard->unit) : "");
     const auto unit = units::to_si(unit_text);
     if (!unit) throw ConfigError(b.file, b.line, "unit '" + unit_text + "' has no SI conversion");
-    return {parameter, static_cast<std::uint16_t>(id), *type, *unit};
+    return {static_cast<std::uint16_t>(id), *type, *unit};
 }
 
 Intervals CanPort::bind_input(std::size_t parameter, const config::ParameterConfig&, const config::Binding& b) {
-    const Bound bound = resolve(parameter, b, true);
+    const Bound bound{read_can_binding(b, true), parameter};
     if (input_of_id_[bound.id] != 0) throw ConfigError(b.file, b.line, "CAN id " + std::to_string(bound.id) + " is bound twice on this bus");
     inputs_.push_back(bound);
     input_of_id_[bound.id] = static_cast<std::int32_t>(inputs_.size());
@@ -130,7 +137,7 @@ Intervals CanPort::bind_input(std::size_t parameter, const config::ParameterConf
 
 void CanPort::bind_output(std::size_t parameter, const config::ParameterConfig&, const config::Binding& b) {
     if (outputs_by_parameter_.size() <= parameter) outputs_by_parameter_.resize(parameter + 1);
-    outputs_by_parameter_[parameter].push_back(resolve(parameter, b, false));
+    outputs_by_parameter_[parameter].push_back({read_can_binding(b, false), parameter});
 }
 
 void CanPort::start() {
@@ -203,8 +210,7 @@ void CanPort::deliver(const can::CanFrame& f) {
             (std::uint32_t{message->data[2]} << 8) | message->data[3];
     const auto type = static_cast<canas::DataType>(message->data_type);
     if (type == canas::DataType::nodata || type == canas::DataType::error) {
-        m.status_valid = false;
-        m.failure_declared = type == canas::DataType::error;
+        apply_data_type(m, type, b.unit);
         m.value = std::nan("");
         host_->on_measurement(b.parameter, m);
         return;
@@ -218,7 +224,7 @@ void CanPort::deliver(const can::CanFrame& f) {
     // and count the difference, which usually means the binding or the node's configuration is wrong.
     if (value->type != b.type) ++counters_.type_mismatches;
     m.value = b.unit.to_si(value->element[0]);
-    m.quantum = value->type == canas::DataType::float_ ? 0.0 : b.unit.scale;  // integers: one count
+    apply_data_type(m, value->type, b.unit);
     host_->on_measurement(b.parameter, m);
 }
 

@@ -34,6 +34,18 @@ struct CanPortCounters {
     std::uint64_t readback_frames = 0, readback_normal = 0, readback_flagged = 0;
 };
 
+// A CAN binding read from its keys (id or CANaerospace standard name, data type, unit); errors name its line.
+struct CanBinding {
+    std::uint16_t id;
+    canas::DataType type;
+    units::Conversion unit;  // bus unit <-> SI
+};
+CanBinding read_can_binding(const config::Binding& b, bool input);
+
+// What a received frame's CANaerospace data type makes of its measurement, live and in replay alike: NODATA and
+// ERROR are not valid (ERROR declares a failure); a value's resolution is none for FLOAT, one count otherwise.
+void apply_data_type(Measurement& m, canas::DataType type, const units::Conversion& unit);
+
 class CanPort final : public BusPort {
 public:
     // Bus keys: interface ("vcan0", "can0"), fallback ("none" | "loopback"), node_id (1..255, the bridge's
@@ -59,13 +71,9 @@ public:
     bool on_loopback() const { return loopback_; }
 
 private:
-    struct Bound {
+    struct Bound : CanBinding {
         std::size_t parameter;
-        std::uint16_t id;
-        canas::DataType type;
-        units::Conversion unit;  // bus unit <-> SI
     };
-    Bound resolve(std::size_t parameter, const config::Binding& b, bool input) const;
     std::unique_ptr<can::CanBus> open_node(bool receive);  // receive false: a node that only sends
     std::unique_ptr<can::CanBus> open_transport();
     void on_readable();

@@ -56,9 +56,8 @@ class PortEncodings {
         StreamEncoding e;
         e.min_interval_s = intervals.min_s;
         e.max_interval_s = intervals.max_s;
-        const bool can = config_.buses[bus].kind == config::BusKind::can;
-        e.quantum_si = can ? can_quantum_si(*p.source) : modbus_quantum_si(p, *p.source);
-        e.nan_is_no_data = can;
+        if (config_.buses[bus].kind == config::BusKind::can) e.can = engine::read_can_binding(*p.source, true);
+        else e.quantum_si = modbus_quantum_si(p, *p.source);
         return e;
     }
 
@@ -68,23 +67,6 @@ class PortEncodings {
 };
 
 }  // namespace
-
-// CanPort::deliver's resolution for a frame of the binding's type, with CanPort::resolve's reading of type
-// and unit (its Bound is private). The record keeps no frame type: a frame of another type (type_mismatches)
-// replays with the binding's.
-double can_quantum_si(const config::Binding& b) {
-    const auto type = config::get<std::string>(b.spec, "type").value_or("FLOAT");
-    if (type == canas::layout_of(static_cast<std::uint8_t>(canas::DataType::float_))->name) return 0.0;
-    const canas::Parameter* standard = nullptr;
-    if (auto name = config::get<std::string>(b.spec, "name"))
-        for (const auto& row : canas::standard_parameters())
-            if (row.name == *name) standard = &row;
-    if (auto id = config::get<std::int64_t>(b.spec, "id"))
-        standard = canas::find_parameter(static_cast<std::uint16_t>(*id & 0x7FF));
-    const auto unit = units::to_si(
-        config::get<std::string>(b.spec, "unit").value_or(standard ? std::string(standard->unit) : ""));
-    return unit ? unit->scale : 0.0;  // bind_input has refused a unit without a conversion
-}
 
 double modbus_quantum_si(const config::ParameterConfig& p, const config::Binding& b) {
     // ModbusClientPort::on_readable's resolution; register_binding is the port's own reading of the keys.
@@ -128,12 +110,7 @@ engine::Measurement RecordedStreams::measurement(const RecordedSample& s) const 
     m.raw = s.raw;
     const StreamEncoding& e = encodings_[s.parameter];
     m.quantum = e.quantum_si;
-    // The port's NODATA / ERROR (NaN, no resolution); the record cannot tell the two apart (both raw 0):
-    // NODATA.
-    if (e.nan_is_no_data && std::isnan(s.measured)) {
-        m.status_valid = false;
-        m.quantum = 0;
-    }
+    if (e.can) engine::apply_data_type(m, std::isnan(s.measured) ? canas::DataType::nodata : e.can->type, e.can->unit);
     if (e.label) {  // the same reading of the word as the ARINC-429 port's
         const auto meaning = e.label->ssm[a429::ssm_of(s.raw)];
         m.status_valid = a429::ssm_valid(meaning);

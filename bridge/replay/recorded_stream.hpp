@@ -11,6 +11,7 @@
 #include "bridge/config/bridge_config.hpp"
 #include "bridge/engine/channel.hpp"
 #include "drivers/arinc429/label_db.hpp"
+#include "bridge/engine/can_port.hpp"
 
 namespace hilgate::replay {
 
@@ -27,13 +28,14 @@ struct StreamEncoding {
     const a429::LabelDef* label = nullptr;  // ARINC-429 sources; null: the raw value carries no status
     double quantum_si = 0;                  // Measurement::quantum: one count of an integer on the bus, in SI
     double min_interval_s = 0, max_interval_s = 0;
-    bool nan_is_no_data =
-        false;  // CANaerospace: NODATA / ERROR frames reach the channel as NaN, status invalid
+    // CANaerospace sources: status and resolution as the live port gives a frame of the binding's type. The
+    // sample row keeps the payload, not the data type: NaN (NODATA or ERROR) replays as NODATA, and a frame
+    // of another type (type_mismatches) with the binding's resolution.
+    std::optional<engine::CanBinding> can = std::nullopt;
 };
 
-// The resolution the live ports give a sample (CanPort::deliver, ModbusClientPort::on_readable): one count
-// of an integer type in SI, 0 for floating-point types. The binding has passed the port's bind_input.
-double can_quantum_si(const config::Binding& b);
+// The resolution the live Modbus client gives a sample (ModbusClientPort::on_readable): one count of an
+// integer type in SI, 0 for floating-point types. The binding has passed the port's bind_input.
 double modbus_quantum_si(const config::ParameterConfig& p, const config::Binding& b);
 
 class RecordedStreams {
