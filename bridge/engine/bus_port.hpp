@@ -64,6 +64,7 @@ public:
     virtual Intervals bind_input(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b);
     virtual void bind_output(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b);
     virtual void start() {}  // after every binding (a server builds its map and listens, a poller starts)
+    virtual void stop() {}   // the run is over: no more traffic of its own (the final counters hold)
     virtual void attach(EventLoop& loop, PortHost& host) = 0;
     virtual void publish(std::size_t parameter, const Decision& d, validate::Health health) = 0;
     // Writes what publish() / emulate() buffered during this turn of the event loop (one write per port).

@@ -138,10 +138,11 @@ void Engine::post(std::function<void()> f) {
 
 // Simulation time advances by whole model steps on the tick, so a process that is held up slows the
 // simulation down instead of jumping it (which would make every stream look stale); between ticks it is
-// interpolated from the monotonic clock for the capture times.
+// interpolated from the monotonic clock for the capture times - and kept short of the next step (by 1 us),
+// whose references do not exist yet: a late tick must not stamp a sample with a time replay would step to.
 double Engine::clock_s() const {
     const double since_tick = static_cast<double>(monotonic_ns() - tick_ns_) * 1e-9 * speed_;
-    return now_s_ + std::clamp(since_tick, 0.0, model_dt_s_);
+    return now_s_ + std::clamp(since_tick, 0.0, model_dt_s_ - 1e-6);
 }
 
 void Engine::on_measurement(std::size_t parameter, const Measurement& m) {
@@ -256,6 +257,7 @@ void Engine::run() {
         loop_.every(status_ns, [this](std::uint64_t) { status_printer_(); });
     }
     loop_.run();
+    for (auto& port : ports_) port->stop();  // pollers stop: the final table, record and report agree
 }
 
 }  // namespace hilgate::engine

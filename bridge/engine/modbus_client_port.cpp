@@ -116,6 +116,10 @@ void ModbusClientPort::start() {
     if (emulated_missing_ == 0) poller_->start();
 }
 
+void ModbusClientPort::stop() {
+    if (poller_) poller_->stop();
+}
+
 void ModbusClientPort::attach(EventLoop& loop, PortHost& host) {
     host_ = &host;
     if (poller_) loop.add(poller_->fd(), EPOLLIN, [this](std::uint32_t) { on_readable(); });

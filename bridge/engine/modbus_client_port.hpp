@@ -35,6 +35,7 @@ public:
     Intervals bind_input(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b) override;
     void bind_output(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b) override;
     void start() override;
+    void stop() override;
     void attach(EventLoop& loop, PortHost& host) override;
     void publish(std::size_t parameter, const Decision& d, validate::Health health) override;
     void emulate(std::size_t parameter, double t_s, double value_si, const WordFault& fault) override;

@@ -1,6 +1,8 @@
 // The bridge's CAN and Modbus-client bus ports against real peers: a second node on the in-process CAN
 // loopback (what the bridge uses where the kernel has no CAN) and libmodbus over TCP on loopback.
+#include <chrono>
 #include <doctest/doctest.h>
+#include <thread>
 
 #include <cmath>
 #include <cstring>
@@ -236,6 +238,11 @@ TEST_CASE("modbus client port: polls its (emulated) device over TCP and delivers
     CHECK(host.measurements[0].t_s <= 5.0);
     CHECK(port.counters().values_in >= 1);
     CHECK(port.device_counters().ok >= 1);
+    // At the end of a run the poller stops: the counters the final table shows are the last ones.
+    port.stop();
+    const auto polls = port.device_counters().polls;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // 10 periods
+    CHECK(port.device_counters().polls == polls);
 }
 
 TEST_CASE("gpio port: an input is a 0/1 source and its trigger an event; an output follows a fault's target") {
