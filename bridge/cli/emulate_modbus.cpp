@@ -41,8 +41,8 @@ DESCRIPTION
   drivers/modbus/map_toml.hpp) each with an optional schedule: a number, or {kind = "constant", value},
   {kind = "ramp", from, to, period_s} (sawtooth) or {kind = "sine", offset, amplitude, period_s, phase_deg};
   and an optional [server] table with tcp = "HOST:PORT", rtu = DEVICE, baud, parity, stop_bits, slave, rate_hz.
-  Command-line options override [server]. Values come from the schedule. To serve the sensor models' values instead, give `hilgate run` a
-  modbus-client bus with emulate = true (as the demo's air-data test set).
+  Command-line options override [server]. Values come from the schedule; to serve the sensor models'
+  values instead, give `hilgate run` a modbus-client bus with emulate = true (as the demo's test set).
   Registers that clients write (FC 5/6/15/16) keep the written value until the schedule next updates them;
   registers without a schedule keep what clients write.
   Faults (--exception, --delay-ms, --no-response, --freeze, --bad-crc) apply from --fault-at (default 0) until
