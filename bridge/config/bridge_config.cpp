@@ -1,6 +1,8 @@
 #include "bridge/config/bridge_config.hpp"
 
 #include <cstdlib>
+#include <filesystem>
+#include <unistd.h>
 
 #include "bridge/config/toml_reader.hpp"
 
@@ -170,6 +172,19 @@ ParameterConfig parse_parameter(const toml::table& t) {
     return p;
 }
 
+// A TLS file the bench cannot read is a configuration error, found by `check` before anything connects.
+void check_readable(const toml::table& t, std::string_view key, const std::string& path, bool directory) {
+    if (path.empty()) return;
+    std::error_code ec;
+    const bool kind_ok =
+        directory ? std::filesystem::is_directory(path, ec) : std::filesystem::is_regular_file(path, ec);
+    if (kind_ok && ::access(path.c_str(), R_OK) == 0) return;
+    const std::string why = !std::filesystem::exists(path, ec) ? "no such file"
+                            : !kind_ok ? (directory ? "not a directory" : "not a file")
+                                       : "not readable";
+    fail_at(*t.get(key), std::string(key) + " '" + path + "': " + why);
+}
+
 std::optional<MqttConfig> parse_mqtt(const toml::table& doc, const BenchConfig& bench) {
     const toml::table* t = doc.get_as<toml::table>("mqtt");
     if (!t) return std::nullopt;
@@ -196,6 +211,10 @@ std::optional<MqttConfig> parse_mqtt(const toml::table& doc, const BenchConfig& 
     m.tls_cert_file = get<std::string>(*t, "tls_cert_file").value_or("");
     m.tls_key_file = get<std::string>(*t, "tls_key_file").value_or("");
     m.tls_insecure = get<bool>(*t, "tls_insecure").value_or(false);
+    check_readable(*t, "tls_ca_file", m.tls_ca_file, false);
+    check_readable(*t, "tls_ca_dir", m.tls_ca_dir, true);
+    check_readable(*t, "tls_cert_file", m.tls_cert_file, false);
+    check_readable(*t, "tls_key_file", m.tls_key_file, false);
     m.topic_prefix = get<std::string>(*t, "topic_prefix").value_or(m.topic_prefix);
     m.rate_hz = get<double>(*t, "rate_hz").value_or(m.rate_hz);
     m.heartbeat_s = get<double>(*t, "heartbeat_s").value_or(m.heartbeat_s);

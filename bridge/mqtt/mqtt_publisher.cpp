@@ -2,13 +2,11 @@
 
 #include <mosquitto.h>
 
-#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
-#include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <stdexcept>
@@ -29,20 +27,6 @@ void check(int rc, const std::string& what) {
 
 const char* or_null(const std::string& s) {
     return s.empty() ? nullptr : s.c_str();
-}
-
-// A TLS file the bench cannot read is a configuration error, found before anything connects.
-void check_readable(const config::MqttConfig& c, std::string_view key, const std::string& path,
-                    bool directory) {
-    if (path.empty()) return;
-    std::error_code ec;
-    const bool kind_ok =
-        directory ? std::filesystem::is_directory(path, ec) : std::filesystem::is_regular_file(path, ec);
-    if (kind_ok && ::access(path.c_str(), R_OK) == 0) return;
-    const std::string why = !std::filesystem::exists(path, ec) ? "no such file"
-                            : !kind_ok ? (directory ? "not a directory" : "not a file")
-                                       : "not readable";
-    throw config::ConfigError(c.file, c.line, std::string(key) + " '" + path + "': " + why);
 }
 
 // "OpenSSL Error[0]: error:0A000086:SSL routines::certificate verify failed" -> "certificate verify failed".
@@ -98,10 +82,6 @@ void MqttPublisher::configure() {
         check(mosquitto_username_pw_set(mosq_, config_.username.c_str(), or_null(config_.password)),
               "credentials");
     if (config_.tls()) {
-        check_readable(config_, "tls_ca_file", config_.tls_ca_file, false);
-        check_readable(config_, "tls_ca_dir", config_.tls_ca_dir, true);
-        check_readable(config_, "tls_cert_file", config_.tls_cert_file, false);
-        check_readable(config_, "tls_key_file", config_.tls_key_file, false);
         check(mosquitto_tls_set(mosq_, or_null(config_.tls_ca_file), or_null(config_.tls_ca_dir),
                                 or_null(config_.tls_cert_file), or_null(config_.tls_key_file), nullptr),
               "TLS files");

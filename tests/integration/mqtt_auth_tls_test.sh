@@ -189,6 +189,11 @@ rc=$?
 set -e
 [ $rc = 2 ] || fail "a missing tls_ca_file exited $rc, expected 2"
 grep -q "^$dir/bench-missing.toml:[0-9]*: .*tls_ca_file.*no-such-ca.crt" "$dir/bench-missing.out" || fail "no file:line error for the missing CA file"
+set +e
+"$h" check "$dir/bench-missing.toml" >"$dir/check-missing.out" 2>&1
+rc=$?
+set -e
+[ $rc = 2 ] && grep -q "tls_ca_file.*no such file" "$dir/check-missing.out" || fail "check did not find the missing CA file ($rc)"
 
 # SIGTERM: each bench ends its run cleanly and says goodbye on its TLS connection (retained "offline").
 for p in "${pids[@]}"; do kill -TERM "$p"; done
