@@ -46,12 +46,6 @@ struct EngineOptions {
     }
 };
 
-engine::Summary summarise(const engine::Engine& e) {
-    std::vector<std::string> models, names;
-    for (const auto& p : e.config().parameters) models.push_back(p.model), names.push_back(p.name);
-    return engine::summarise(e.campaign().windows(), e.events(), models, names, e.now_s(), 10.0);
-}
-
 std::string default_record_path(const config::BridgeConfig& config) {
     const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
     char stamp[32];
@@ -109,7 +103,7 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
     if (mqtt) std::cerr << "  mqtt: " << mqtt->describe() << '\n';
     e.run();
     std::cout << (tty ? "\x1b[H\x1b[2J" : "") << engine::status_table(e) << '\n';
-    auto summary = summarise(e);
+    auto summary = engine::summarise(e);
     if (e.interrupted()) summary.stopped_early();
     std::cout << summary.text() << engine::substitutions_text(e);
     if (e.interrupted()) std::cout << "(stopped by signal at t = " << e.now_s() << " s)\n";

@@ -260,4 +260,8 @@ void Engine::run() {
     for (auto& port : ports_) port->stop();  // pollers stop: the final table, record and report agree
 }
 
+Summary summarise(const Engine& e) {
+    return summarise(e.campaign().windows(), e.events(), e.config().parameters, e.now_s());
+}
+
 }  // namespace hilgate::engine

@@ -19,6 +19,7 @@
 #include "bridge/engine/modbus_port.hpp"
 #include "bridge/engine/observer.hpp"
 #include "bridge/engine/references.hpp"
+#include "bridge/engine/summary.hpp"
 #include "drivers/gpiod/gpio_backend.hpp"
 
 namespace hilgate::engine {
@@ -110,5 +111,8 @@ private:
     std::vector<FaultWindow> windows_;  // cached at campaign revision windows_revision_
     std::uint64_t windows_revision_ = ~std::uint64_t{0};
 };
+
+// The engine's run so far against its campaign (the summary printed and recorded at the end).
+Summary summarise(const Engine& e);
 
 }  // namespace hilgate::engine

@@ -98,4 +98,11 @@ Summary summarise(const std::vector<FaultWindow>& windows, const std::vector<Hea
     return s;
 }
 
+Summary summarise(const std::vector<FaultWindow>& windows, const std::vector<HealthEvent>& events,
+                  const std::vector<config::ParameterConfig>& parameters, double end_s) {
+    std::vector<std::string> models, names;
+    for (const auto& p : parameters) models.push_back(p.model), names.push_back(p.name);
+    return summarise(windows, events, models, names, end_s, kRecoveryGraceS);
+}
+
 }  // namespace hilgate::engine

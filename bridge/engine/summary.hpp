@@ -46,4 +46,9 @@ Summary summarise(const std::vector<FaultWindow>& windows, const std::vector<Hea
                   const std::vector<std::string>& parameter_models, const std::vector<std::string>& parameter_names,
                   double end_s, double grace_s);
 
+// A run's verdict over its configured parameters, with the bridge's recovery grace: live runs and replays.
+constexpr double kRecoveryGraceS = 10.0;
+Summary summarise(const std::vector<FaultWindow>& windows, const std::vector<HealthEvent>& events,
+                  const std::vector<config::ParameterConfig>& parameters, double end_s);
+
 }  // namespace hilgate::engine

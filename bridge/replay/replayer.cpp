@@ -71,9 +71,7 @@ void Replayer::report_events() {
 }
 
 engine::Summary Replayer::summary() const {
-    std::vector<std::string> models, names;
-    for (const auto& p : config_->parameters) models.push_back(p.model), names.push_back(p.name);
-    return engine::summarise(windows_, events_, models, names, refs_.t_s(), 10.0);
+    return engine::summarise(windows_, events_, config_->parameters, refs_.t_s());
 }
 
 }  // namespace hilgate::replay

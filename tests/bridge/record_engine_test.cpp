@@ -35,10 +35,7 @@ end_s = 25
     auto rec = record::SqliteRecorder::open(path, config);
     e.add_observer(rec.get());
     e.run();
-    std::vector<std::string> models, names;
-    for (const auto& p : config.parameters) models.push_back(p.model), names.push_back(p.name);
-    const auto summary =
-        engine::summarise(e.campaign().windows(), e.events(), models, names, e.now_s(), 10.0);
+    const auto summary = engine::summarise(e);
     rec->finish(e, summary);
     REQUIRE(rec->counters().samples_dropped == 0);
 

@@ -7,6 +7,8 @@
 #include <string>
 
 #include "bridge/config/bridge_config.hpp"
+#include "bridge/engine/engine.hpp"
+#include "bridge/record/sqlite_recorder.hpp"
 
 namespace hilgate::record::test {
 
@@ -54,6 +56,22 @@ source = { bus = "adc-429", label = "204", equipment = "adc" }
 )" + extra;
     return config::parse_bridge_config(toml::parse(text, std::string_view("record-test.toml")),
                                        "record-test.toml");
+}
+
+// Runs an engine on `config` to its end, recording into `path` as `hilgate run` does (finished with its summary).
+struct RecordedRun {
+    std::vector<engine::HealthEvent> events;
+    RecorderCounters counters;
+};
+inline RecordedRun record_engine_run(const config::BridgeConfig& config, const std::string& path) {
+    engine::RunOptions options;
+    options.live_status = false;
+    engine::Engine e(config, options);
+    auto rec = SqliteRecorder::open(path, config);
+    e.add_observer(rec.get());
+    e.run();
+    rec->finish(e, engine::summarise(e));
+    return {e.events(), rec->counters()};
 }
 
 inline std::int64_t query_int(sqlite3* db, const char* sql) {

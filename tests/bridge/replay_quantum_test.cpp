@@ -238,17 +238,7 @@ end_s = 14
     const int port = free_tcp_port();
     const auto config = bench("hgq-can-run", port, "LONG", "i32", nodata);
     const std::string path = dir.path + "/run.db";
-    {
-        engine::RunOptions options;
-        options.live_status = false;
-        engine::Engine e(config, options);
-        auto rec = record::SqliteRecorder::open(path, config);
-        e.add_observer(rec.get());
-        e.run();
-        std::vector<std::string> models, names;
-        for (const auto& p : config.parameters) models.push_back(p.model), names.push_back(p.name);
-        rec->finish(e, engine::summarise(e.campaign().windows(), e.events(), models, names, e.now_s(), 10.0));
-    }
+    record::test::record_engine_run(config, path);
     std::vector<Row> live;
     std::vector<std::size_t> live_parameters;
     {

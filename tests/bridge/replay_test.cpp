@@ -33,16 +33,7 @@ end_s = 25
 
 // A 40 s emulated run with a 400 m bias on baro altitude from 15 s to 25 s, recorded into `path`.
 std::vector<engine::HealthEvent> record_run(const config::BridgeConfig& config, const std::string& path) {
-    engine::RunOptions options;
-    options.live_status = false;
-    engine::Engine e(config, options);
-    auto rec = record::SqliteRecorder::open(path, config);
-    e.add_observer(rec.get());
-    e.run();
-    std::vector<std::string> models, names;
-    for (const auto& p : config.parameters) models.push_back(p.model), names.push_back(p.name);
-    rec->finish(e, engine::summarise(e.campaign().windows(), e.events(), models, names, e.now_s(), 10.0));
-    return e.events();
+    return record::test::record_engine_run(config, path).events;
 }
 
 struct Replayed {
