@@ -3,6 +3,7 @@
 // that must drop nothing while the caller's per-call latency stays flat. Records go to $TMPDIR (default
 // /tmp).
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include <toml++/toml.h>
 #include <algorithm>
@@ -128,6 +129,50 @@ void BM_Paced50k(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_Paced50k)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+double cpu_s(int who) {
+    rusage u{};
+    getrusage(who, &u);
+    return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
+}
+
+// The writer's CPU at the full-bench mix the latency harness records (40,000 samples/s and 80,000 raw
+// frames/s, in 1 ms bursts, for 4 s): what recording takes from the bridge's cores (process CPU less this
+// thread's, so the writer's and SQLite's own).
+void BM_WriterCpuFullBench(benchmark::State& state) {
+    for (auto _ : state) {
+        const auto path = db_path("writer-cpu");
+        auto rec = record::SqliteRecorder::open(path, demo());
+        engine::FrameRecord can{};
+        can.kind = engine::FrameKind::can_frame, can.len = 8;
+        const double p0 = cpu_s(RUSAGE_SELF), t0 = cpu_s(RUSAGE_THREAD);
+        const auto w0 = Clock::now();
+        auto next = w0;
+        std::uint64_t i = 0, frames = 0;
+        for (int ms = 0; ms < 4000; ++ms) {
+            for (int k = 0; k < 40; ++k) rec->on_sample(sample(i++));
+            for (int k = 0; k < 80; ++k, ++frames) {
+                can.id = 300 + static_cast<std::uint32_t>(frames % 80);
+                can.t_capture_s = static_cast<double>(ms) * 1e-3;
+                can.data[7] = static_cast<std::uint8_t>(frames);
+                rec->on_frame(can);
+            }
+            next += std::chrono::milliseconds(1);
+            std::this_thread::sleep_until(next);
+        }
+        rec->finish(record::RunTotals{}, engine::Summary{});
+        const double wall = std::chrono::duration<double>(Clock::now() - w0).count();
+        const double writer = (cpu_s(RUSAGE_SELF) - p0) - (cpu_s(RUSAGE_THREAD) - t0);
+        const auto c = rec->counters();
+        state.counters["writer_cpu_pct"] = 100 * writer / wall;
+        state.counters["us_per_row"] = 1e6 * writer / static_cast<double>(i + frames);
+        state.counters["dropped"] = static_cast<double>(c.samples_dropped + c.frames_dropped);
+        state.counters["db_MB"] = static_cast<double>(std::filesystem::file_size(path)) / 1e6;
+        remove_db(path);
+    }
+}
+BENCHMARK(BM_WriterCpuFullBench)->Iterations(3)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

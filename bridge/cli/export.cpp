@@ -40,7 +40,7 @@ int run_export(int argc, char** argv) {
     if (!candump_path.empty()) {
         const auto frames = record::export_candump(db, candump_path, direction);
         std::cerr << "hilgate export: " << frames << " CAN frames in " << candump_path
-                  << (db.has_table("frames") ? "" : " (the record predates raw frames)") << '\n';
+                  << (db.has_table("frame_blocks") || db.has_table("frames") ? "" : " (the record predates raw frames)") << '\n';
     }
     return 0;
 }
@@ -53,9 +53,10 @@ SYNOPSIS
 
 DESCRIPTION
   --csv DIR writes one CSV file per table of the record (meta, config, parameters, samples, health,
-  faults, fault_windows, outcomes, false_alarms, counters, buses, frames), header row first, reals in
-  the shortest text
-  that reads back exactly. samples.parameter is parameters.idx. --per-parameter adds
+  faults, fault_windows, outcomes, false_alarms, counters, buses), header row first, reals in the
+  shortest text that reads back exactly, and frames.csv with every raw frame in and out (bus, kind 0
+  ARINC-429 / 1 CAN, direction 0 in / 1 out, id, flags, len, data in hex, t_capture_s, t_capture_ns),
+  unpacked from the record's frame_blocks. samples.parameter is parameters.idx. --per-parameter adds
   DIR/samples/<parameter>.csv with that parameter's samples only.
   --a429 FILE writes the ARINC-429 words in arrival order, one per line. When the record holds raw
   frames (every word in and out of every a429 bus): t_capture_s bus in|out label(octal) sdi ssm

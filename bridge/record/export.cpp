@@ -5,9 +5,11 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
-#include "bridge/record/sqlite_db.hpp"
+#include "bridge/record/frame_block.hpp"
 #include "bridge/record/frames.hpp"
+#include "bridge/record/sqlite_db.hpp"
 #include "drivers/arinc429/word.hpp"
 #include "drivers/can/candump_log.hpp"
 
@@ -15,9 +17,9 @@ namespace hilgate::record {
 
 namespace {
 
-constexpr const char* kTables[] = {"meta",   "config",        "parameters", "samples",      "health",
-                                   "faults", "fault_windows", "outcomes",   "false_alarms", "counters",
-                                   "buses",  "frames"};
+constexpr const char* kTables[] = {"meta",         "config",   "parameters",    "samples",
+                                   "health",       "faults",   "fault_windows", "outcomes",
+                                   "false_alarms", "counters", "buses"};
 
 std::ofstream open_out(const std::string& path) {
     std::ofstream out(path);
@@ -51,7 +53,68 @@ std::string file_name(std::string name) {
     return name;
 }
 
+std::vector<std::string> bus_column(Database& db, const char* column) {
+    std::vector<std::string> v;
+    if (!db.has_table("buses")) return v;
+    for (auto q = db.prepare(fmt::format("SELECT idx, {} FROM buses", column)); q.step();) {
+        const auto idx = static_cast<std::size_t>(q.integer(0));
+        if (idx >= v.size()) v.resize(idx + 1);
+        v[idx] = q.text(1);
+    }
+    return v;
+}
+
+std::string bus_of(const std::vector<std::string>& names, std::uint16_t bus) {
+    return bus < names.size() ? names[bus] : fmt::format("bus{}", bus);
+}
+
+std::size_t export_frames_csv(Database& db, const std::string& path) {
+    auto out = open_out(path);
+    out << "bus,kind,direction,id,flags,len,data,t_capture_s,t_capture_ns\n";
+    return for_each_recorded_frame(db, [&](const engine::FrameRecord& f) {
+        out << fmt::format("{},{},{},{},{},{},", f.bus, static_cast<int>(f.kind),
+                           static_cast<int>(f.direction), f.id, f.flags, f.len);
+        for (std::uint8_t i = 0; i < f.len; ++i) out << fmt::format("{:02X}", f.data[i]);
+        out << fmt::format(",{},{}\n", f.t_capture_s, f.t_capture_ns);
+    });
+}
+
+// A schema 2 record's frames, one row each.
+std::size_t for_each_frame_row(Database& db, const std::function<void(const engine::FrameRecord&)>& f) {
+    auto q = db.prepare(
+        "SELECT bus, kind, direction, id, flags, len, data, t_capture_s, t_capture_ns FROM frames ORDER BY "
+        "rowid");
+    std::size_t n = 0;
+    while (q.step()) {
+        engine::FrameRecord r{};
+        r.bus = static_cast<std::uint16_t>(q.integer(0));
+        r.kind = q.integer(1) ? engine::FrameKind::can_frame : engine::FrameKind::a429_word;
+        r.direction = q.integer(2) ? engine::FrameDirection::out : engine::FrameDirection::in;
+        r.id = static_cast<std::uint32_t>(q.integer(3));
+        r.flags = static_cast<std::uint8_t>(q.integer(4));
+        const auto bytes = q.blob(6);
+        r.len = static_cast<std::uint8_t>(std::min<std::size_t>(bytes.size(), sizeof r.data));
+        std::copy_n(bytes.data(), r.len, r.data);
+        if (r.flags & kFrameRemote) r.len = static_cast<std::uint8_t>(q.integer(5));  // the requested length
+        r.t_capture_s = q.real(7);
+        r.t_capture_ns = q.integer(8);
+        f(r);
+        ++n;
+    }
+    return n;
+}
+
 }  // namespace
+
+std::size_t for_each_recorded_frame(Database& db, const std::function<void(const engine::FrameRecord&)>& f) {
+    if (!db.has_table("frame_blocks")) return db.has_table("frames") ? for_each_frame_row(db, f) : 0;
+    std::size_t n = 0;
+    for (auto q = db.prepare("SELECT rowid, records FROM frame_blocks ORDER BY rowid"); q.step();)
+        if (!for_each_frame(q.blob(1), [&](const engine::FrameRecord& r) { f(r), ++n; }))
+            throw RecordError(
+                fmt::format("{}: frame block {} is malformed (after {} frames)", db.path(), q.integer(0), n));
+    return n;
+}
 
 std::string csv_field(const std::string& text) {
     if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
@@ -68,6 +131,10 @@ std::size_t export_csv(Database& db, const std::string& dir, bool per_parameter)
         auto q = db.prepare(fmt::format("SELECT * FROM {} ORDER BY rowid", table));
         auto out = open_out(dir + "/" + table + ".csv");
         write_query(q, out);
+        ++files;
+    }
+    if (db.has_table("frame_blocks") || db.has_table("frames")) {
+        export_frames_csv(db, dir + "/frames.csv");
         ++files;
     }
     if (!per_parameter) return files;
@@ -88,28 +155,27 @@ std::size_t export_csv(Database& db, const std::string& dir, bool per_parameter)
 namespace {
 
 std::size_t export_a429_frames(Database& db, std::ofstream& out) {
-    out << "# t_capture_s bus dir label sdi ssm word (raw frames; words in wire order: bit 0 is ARINC bit 1)\n";
-    auto q = db.prepare(
-        "SELECT f.t_capture_s, b.name, f.direction, f.data FROM frames f JOIN buses b ON b.idx = f.bus "
-        "WHERE f.kind = 0 ORDER BY f.rowid");
+    out << "# t_capture_s bus dir label sdi ssm word (raw frames; words in wire order: bit 0 is ARINC bit "
+           "1)\n";
+    const auto names = bus_column(db, "name");
     std::size_t words = 0;
-    while (q.step()) {
-        const auto bytes = q.blob(3);
-        std::uint32_t w = 0;
-        for (std::size_t i = 0; i < std::min<std::size_t>(bytes.size(), 4); ++i)
-            w |= static_cast<std::uint32_t>(bytes[i]) << (8 * i);
-        out << fmt::format("{:.6f} {} {} {} {} {} {}\n", q.real(0), q.text(1), q.integer(2) ? "out" : "in",
+    for_each_recorded_frame(db, [&](const engine::FrameRecord& f) {
+        if (f.kind != engine::FrameKind::a429_word) return;
+        const std::uint32_t w = word_of(f);
+        out << fmt::format("{:.6f} {} {} {} {} {} {}\n", f.t_capture_s, bus_of(names, f.bus),
+                           f.direction == engine::FrameDirection::out ? "out" : "in",
                            a429::format_label(a429::label_of(w)), a429::sdi_of(w), a429::ssm_of(w),
                            a429::format_word(w));
         ++words;
-    }
+    });
     return words;
 }
 
-bool has_rows(Database& db, const char* table, const char* where) {
-    if (!db.has_table(table)) return false;
-    auto q = db.prepare(fmt::format("SELECT 1 FROM {} WHERE {} LIMIT 1", table, where));
-    return q.step();
+bool has_a429_frames(Database& db) {
+    bool any = false;
+    for_each_recorded_frame(
+        db, [&](const engine::FrameRecord& f) { any |= f.kind == engine::FrameKind::a429_word; });
+    return any;
 }
 
 }  // namespace
@@ -118,35 +184,25 @@ std::size_t export_candump(Database& db, const std::string& path, const std::str
     if (direction != "in" && direction != "out" && direction != "both")
         throw RecordError("direction is in, out or both, not '" + direction + "'");
     auto out = open_out(path);
-    if (!db.has_table("frames")) return 0;  // a schema 1 record: no raw frames
-    auto q = db.prepare(
-        "SELECT f.t_capture_ns, coalesce(nullif(b.interface, ''), b.name), f.id, f.flags, f.len, f.data, "
-        "f.direction FROM frames f JOIN buses b ON b.idx = f.bus WHERE f.kind = 1 ORDER BY f.rowid");
+    // The bus's kernel interface when it has one; a device path (a pty, a serial port) is no interface name.
+    auto ifaces = bus_column(db, "coalesce(nullif(interface, ''), name)");
+    for (auto& i : ifaces)
+        if (const auto slash = i.rfind('/'); slash != std::string::npos) i = i.substr(slash + 1);
     std::size_t frames = 0;
     can::LogLineBuffer line;
-    while (q.step()) {
-        const auto dir = q.integer(6);
-        if ((direction == "in" && dir != 0) || (direction == "out" && dir != 1)) continue;
-        engine::FrameRecord r{};
-        r.id = static_cast<std::uint32_t>(q.integer(2));
-        r.flags = static_cast<std::uint8_t>(q.integer(3));
-        const auto bytes = q.blob(5);
-        r.len = static_cast<std::uint8_t>(std::min<std::size_t>(bytes.size(), sizeof r.data));
-        std::copy_n(bytes.data(), r.len, r.data);
-        if (r.flags & kFrameRemote) r.len = static_cast<std::uint8_t>(q.integer(4));  // the requested length
-        r.t_capture_ns = q.integer(0);
-        std::string iface = q.text(1);
-        // A device path (a pty or a serial port) is no interface name: use the last path element.
-        if (const auto slash = iface.rfind('/'); slash != std::string::npos) iface = iface.substr(slash + 1);
-        out << can::format_log_line(can_frame_of(r), iface, line) << '\n';
+    for_each_recorded_frame(db, [&](const engine::FrameRecord& f) {
+        if (f.kind != engine::FrameKind::can_frame) return;
+        const bool out_dir = f.direction == engine::FrameDirection::out;
+        if ((direction == "in" && out_dir) || (direction == "out" && !out_dir)) return;
+        out << can::format_log_line(can_frame_of(f), bus_of(ifaces, f.bus), line) << '\n';
         ++frames;
-    }
+    });
     return frames;
 }
 
 std::size_t export_a429(Database& db, const std::string& path) {
     auto out = open_out(path);
-    if (has_rows(db, "frames", "kind = 0")) return export_a429_frames(db, out);
+    if (has_a429_frames(db)) return export_a429_frames(db, out);
     out << "# t_capture_s bus label sdi ssm word parameter (words in wire order: bit 0 is ARINC bit 1)\n";
     auto q = db.prepare(
         "SELECT s.t_capture_s, p.source_bus, s.raw, p.name FROM samples s JOIN parameters p "

@@ -2,14 +2,21 @@
 // Exports of a recorded run: CSV (one file per table, optionally one samples file per parameter) and the
 // ARINC-429 words as text. Offline tools: errors throw RecordError.
 #include <cstddef>
+#include <functional>
 #include <string>
+
+#include "bridge/engine/observer.hpp"
 
 namespace hilgate::record {
 
 class Database;
 
-// Writes DIR/<table>.csv for every table of the schema (and DIR/samples/<parameter>.csv when
-// `per_parameter`). Returns the number of files written.
+// Every raw frame of a record in capture order (schema 3 frame_blocks; a schema 2 record's frames rows;
+// none in older records). Returns the count; a malformed block throws RecordError naming it.
+std::size_t for_each_recorded_frame(Database& db, const std::function<void(const engine::FrameRecord&)>& f);
+
+// Writes DIR/<table>.csv for every table of the schema, the raw frames as DIR/frames.csv (one row per frame,
+// data in hex), and DIR/samples/<parameter>.csv when `per_parameter`. Returns the number of files written.
 std::size_t export_csv(Database& db, const std::string& dir, bool per_parameter);
 
 // The ARINC-429 words as text, in arrival order. From the raw frames when the record has them (every word in

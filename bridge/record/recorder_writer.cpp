@@ -1,9 +1,11 @@
 // The recorder's writer thread (batched transactions off the frame path) and the end-of-run tables.
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
 
 #include "bridge/engine/engine.hpp"
+#include "bridge/record/frame_block.hpp"
 #include "bridge/record/sqlite_db.hpp"
 #include "bridge/record/sqlite_recorder.hpp"
 
@@ -11,49 +13,117 @@ namespace hilgate::record {
 
 namespace {
 
+constexpr int kSampleColumns = 14;
+constexpr std::size_t kSamplesPerInsert =
+    32;  // one multi-row INSERT per 32 samples: a third of the per-row cost
+
+std::string sample_insert_sql(std::size_t rows) {
+    std::string row = "(?";
+    for (int c = 1; c < kSampleColumns; ++c) row += ", ?";
+    row += ")";
+    std::string sql = "INSERT INTO samples VALUES" + row;
+    for (std::size_t r = 1; r < rows; ++r) sql += ", " + row;
+    return sql;
+}
+
+// Binds a sample as row `row` of a multi-row INSERT.
+void bind_sample(Statement& q, const engine::SampleRecord& s, std::size_t row) {
+    const int b = static_cast<int>(row) * kSampleColumns;
+    q.bind(b + 1, static_cast<std::int64_t>(s.parameter))
+        .bind(b + 2, s.t_capture_s)
+        .bind(b + 3, s.t_publish_ns);
+    q.bind(b + 4, static_cast<std::int64_t>(s.raw)).bind(b + 5, s.measured).bind(b + 6, s.expected);
+    // SQLite stores an infinite sigma (no reference) as Inf, which readers get back as such.
+    q.bind(b + 7, s.sigma).bind(b + 8, s.residual).bind(b + 9, s.ratio);
+    q.bind(b + 10, static_cast<std::int64_t>(s.health)).bind(b + 11, static_cast<std::int64_t>(s.reasons));
+    q.bind(b + 12, s.decision.value).bind(b + 13, static_cast<std::int64_t>(s.decision.status));
+    q.bind(b + 14, static_cast<std::int64_t>(s.decision.substituted ? (s.decision.fused ? 2 : 1) : 0));
+}
+
+// Samples in groups of kSamplesPerInsert through one statement, the rest one by one.
+class SampleInserts {
+  public:
+    explicit SampleInserts(Database& db)
+        : many_(db.prepare(sample_insert_sql(kSamplesPerInsert))), one_(db.prepare(sample_insert_sql(1))) {}
+    void add(const engine::SampleRecord& s) {
+        pending_[n_++] = s;
+        if (n_ < kSamplesPerInsert) return;
+        for (std::size_t i = 0; i < n_; ++i) bind_sample(many_, pending_[i], i);
+        many_.exec();
+        n_ = 0;
+    }
+    void flush() {
+        for (std::size_t i = 0; i < n_; ++i) {
+            bind_sample(one_, pending_[i], 0);
+            one_.exec();
+        }
+        n_ = 0;
+    }
+    void discard() { n_ = 0; }
+
+  private:
+    Statement many_, one_;
+    std::array<engine::SampleRecord, kSamplesPerInsert> pending_{};
+    std::size_t n_ = 0;
+};
+
+// A batch's frames as one frame_blocks row (frame_block.hpp).
+class FrameBlocks {
+  public:
+    FrameBlocks(Database& db, std::size_t batch_rows)
+        : insert_(db.prepare("INSERT INTO frame_blocks VALUES(?, ?, ?, ?)")) {
+        block_.reserve(batch_rows * kMaxFrameBytes);
+    }
+    void add(const engine::FrameRecord& f) {
+        if (count_++ == 0) first_t_s_ = f.t_capture_s;
+        last_t_s_ = f.t_capture_s;
+        append_frame(block_, f);
+    }
+    void flush() {
+        if (count_ == 0) return;
+        insert_.bind(1, first_t_s_).bind(2, last_t_s_).bind(3, static_cast<std::int64_t>(count_));
+        insert_.bind_blob(4, block_).exec();
+        discard();
+    }
+    void discard() {
+        block_.clear();
+        count_ = 0;
+    }
+
+  private:
+    Statement insert_;
+    std::vector<std::uint8_t> block_;
+    std::size_t count_ = 0;
+    double first_t_s_ = 0, last_t_s_ = 0;
+};
+
 struct Inserts {
-    Statement sample, frame, health, fault;
-    explicit Inserts(Database& db)
-        : sample(db.prepare("INSERT INTO samples VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")),
-          frame(db.prepare("INSERT INTO frames VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?)")),
+    SampleInserts samples;
+    FrameBlocks frames;
+    Statement health, fault;
+    Inserts(Database& db, std::size_t batch_rows)
+        : samples(db),
+          frames(db, batch_rows),
           health(db.prepare("INSERT INTO health VALUES(?, ?, ?, ?, ?)")),
           fault(db.prepare("INSERT INTO faults VALUES(?, ?, ?, ?)")) {}
 };
 
-void insert(Statement& q, const engine::SampleRecord& s) {
-    q.bind(1, static_cast<std::int64_t>(s.parameter)).bind(2, s.t_capture_s).bind(3, s.t_publish_ns);
-    q.bind(4, static_cast<std::int64_t>(s.raw)).bind(5, s.measured).bind(6, s.expected);
-    // SQLite stores an infinite sigma (no reference) as Inf, which readers get back as such.
-    q.bind(7, s.sigma).bind(8, s.residual).bind(9, s.ratio);
-    q.bind(10, static_cast<std::int64_t>(s.health)).bind(11, static_cast<std::int64_t>(s.reasons));
-    q.bind(12, s.decision.value).bind(13, static_cast<std::int64_t>(s.decision.status));
-    q.bind(14, static_cast<std::int64_t>(s.decision.substituted ? (s.decision.fused ? 2 : 1) : 0));
-    q.exec();
-}
-
-void insert(Statement& q, const engine::FrameRecord& f) {
-    const std::size_t len = std::min<std::size_t>(f.len, sizeof f.data);
-    q.bind(1, static_cast<std::int64_t>(f.bus)).bind(2, static_cast<std::int64_t>(f.kind));
-    q.bind(3, static_cast<std::int64_t>(f.direction)).bind(4, static_cast<std::int64_t>(f.id));
-    q.bind(5, static_cast<std::int64_t>(f.flags)).bind(6, static_cast<std::int64_t>(len));
-    q.bind_blob(7, std::span(f.data, len)).bind(8, f.t_capture_s).bind(9, f.t_capture_ns);
-    q.exec();
-}
-
 }  // namespace
 
 void SqliteRecorder::writer_loop() {
-    Inserts q(*db_);
+    Inserts q(*db_, options_.batch_rows);
     const auto interval = std::chrono::milliseconds(options_.flush_interval_ms);
     for (;;) {
         const bool stopping = stop_.load(std::memory_order_acquire);
         std::size_t rows = 0;
         try {
             db_->exec("BEGIN");
-            const std::size_t n = samples_.drain(options_.batch_rows,
-                                                 [&](const engine::SampleRecord& s) { insert(q.sample, s); });
-            const std::size_t frames = frames_.drain(options_.batch_rows,
-                                                     [&](const engine::FrameRecord& f) { insert(q.frame, f); });
+            const std::size_t n =
+                samples_.drain(options_.batch_rows, [&](const engine::SampleRecord& s) { q.samples.add(s); });
+            q.samples.flush();
+            const std::size_t frames =
+                frames_.drain(options_.batch_rows, [&](const engine::FrameRecord& f) { q.frames.add(f); });
+            q.frames.flush();
             rows = std::max(n, frames);
             rows = std::max(rows, events_.drain(options_.batch_rows, [&](const Event& e) {
                 if (e.is_fault) {
@@ -73,6 +143,8 @@ void SqliteRecorder::writer_loop() {
             if (rows) batches_.fetch_add(1, std::memory_order_relaxed);
         } catch (const RecordError&) {
             write_errors_.fetch_add(1, std::memory_order_relaxed);
+            q.samples.discard();  // a failed batch is not retried half-written
+            q.frames.discard();
             try {
                 db_->exec("ROLLBACK");
             } catch (const RecordError&) {

@@ -21,21 +21,23 @@
 //   outcomes(name, target, type, parameter, start_s, end_s, detected_s, recovered_s, reasons)
 //   false_alarms(parameter, t_s, reasons)
 //   counters(scope, name, value)  scope: recorder, engine, bus:<name>, parameter:<name>
-//   buses(idx, name, kind, interface)                          the configuration's buses; frames.bus = idx
-//   frames(bus, kind, direction, id, flags, len, data, t_capture_s, t_capture_ns)   every raw frame in and out:
-//                                 kind 0 ARINC-429 word (id = label, data = the 32-bit word little-endian,
-//                                 flags = converter channel), 1 CAN frame (id with bit 31 set = extended,
-//                                 flags bit 0 FD, 1 BRS, 2 remote, 3 error frame); direction 0 in, 1 out
+//   buses(idx, name, kind, interface)                          the configuration's buses
+//   frame_blocks(first_t_s, last_t_s, count, records)   every raw frame in and out, packed by writer batch
+//                                 (frame_block.hpp has the layout; `hilgate export --csv` writes frames.csv with
+//                                 one row per frame): bus = buses.idx; kind 0 ARINC-429 word (id = label, data =
+//                                 the 32-bit word little-endian, flags = converter channel), 1 CAN frame (id with
+//                                 bit 31 set = extended, flags bit 0 FD, 1 BRS, 2 remote, 3 error frame);
+//                                 direction 0 in, 1 out
 //
 // The recorder's own counters (scope 'recorder'): samples_queued, samples_written, samples_dropped (queue
 // full), events_dropped, frames_queued, frames_written, frames_dropped, batches, max_queue_fill,
-// write_errors. Schema 2 added buses and frames. A run whose samples_dropped is not 0 says so
-// in the report.
+// write_errors. Schema 2 added buses and frames (one row per frame); schema 3 packs the frames into
+// frame_blocks (schema 2 records are still read). A run whose samples_dropped is not 0 says so in the report.
 #include <string_view>
 
 namespace hilgate::record {
 
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 
 inline constexpr std::string_view kSchemaSql = R"(
 CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT);
@@ -54,8 +56,7 @@ CREATE TABLE IF NOT EXISTS outcomes(name TEXT, target TEXT, type TEXT, parameter
 CREATE TABLE IF NOT EXISTS false_alarms(parameter TEXT, t_s REAL, reasons TEXT);
 CREATE TABLE IF NOT EXISTS counters(scope TEXT, name TEXT, value INTEGER);
 CREATE TABLE IF NOT EXISTS buses(idx INTEGER PRIMARY KEY, name TEXT, kind TEXT, interface TEXT);
-CREATE TABLE IF NOT EXISTS frames(bus INTEGER, kind INTEGER, direction INTEGER, id INTEGER, flags INTEGER,
-  len INTEGER, data BLOB, t_capture_s REAL, t_capture_ns INTEGER);
+CREATE TABLE IF NOT EXISTS frame_blocks(first_t_s REAL, last_t_s REAL, count INTEGER, records BLOB);
 )";
 
 }  // namespace hilgate::record

@@ -2,6 +2,8 @@
 
 #include <sqlite3.h>
 
+#include <mutex>
+
 namespace hilgate::record {
 
 namespace {
@@ -41,7 +43,8 @@ Statement& Statement::bind_null(int i) {
 }
 
 Statement& Statement::bind_blob(int i, std::span<const std::uint8_t> bytes) {
-    if (sqlite3_bind_blob(stmt_, i, bytes.data(), static_cast<int>(bytes.size()), SQLITE_TRANSIENT) != SQLITE_OK)
+    if (sqlite3_bind_blob(stmt_, i, bytes.data(), static_cast<int>(bytes.size()), SQLITE_TRANSIENT) !=
+        SQLITE_OK)
         fail(db_, "bind");
     return *this;
 }
@@ -93,7 +96,21 @@ std::span<const std::uint8_t> Statement::blob(int col) const {
     return {p, p ? static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col)) : 0};
 }
 
+namespace {
+// Before SQLite's first use: no connection is shared between threads at once (the recorder hands its own from
+// the opening thread to the writer and back), and nobody reads SQLite's memory statistics. Both drop a mutex
+// round trip per bind and per allocation from the writer.
+void configure_sqlite_once() {
+    static std::once_flag once;
+    std::call_once(once, [] {
+        sqlite3_config(SQLITE_CONFIG_MULTITHREAD);
+        sqlite3_config(SQLITE_CONFIG_MEMSTATUS, 0);
+    });
+}
+}  // namespace
+
 Database::Database(const std::string& path, Mode mode) : path_(path) {
+    configure_sqlite_once();
     const int flags =
         mode == Mode::create ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE : SQLITE_OPEN_READONLY;
     if (sqlite3_open_v2(path.c_str(), &db_, flags | SQLITE_OPEN_NOMUTEX, nullptr) != SQLITE_OK) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "bridge/record/export.hpp"
+#include "bridge/record/frame_block.hpp"
 #include "bridge/record/frames.hpp"
 #include "bridge/record/sqlite_db.hpp"
 #include "bridge/record/sqlite_recorder.hpp"
@@ -39,7 +40,8 @@ std::vector<can::CanFrame> sample_frames() {
     v[2].id = 0x456, v[2].fd = true, v[2].fd_flags = can::kFdBitRateSwitch, v[2].len = 12;
     for (std::uint8_t i = 0; i < 12; ++i) v[2].data[i] = i;
     v[3].id = 0x7FF, v[3].rtr = true, v[3].len = 4;
-    for (std::size_t i = 0; i < v.size(); ++i) v[i].timestamp_ns = kT0 + static_cast<std::int64_t>(i) * 1'000'000;
+    for (std::size_t i = 0; i < v.size(); ++i)
+        v[i].timestamp_ns = kT0 + static_cast<std::int64_t>(i) * 1'000'000;
     return v;
 }
 
@@ -62,21 +64,70 @@ TEST_CASE("record: raw ARINC-429 words and CAN frames read back through sqlite3"
 
     sqlite3* db = nullptr;
     REQUIRE(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK);
-    CHECK(query_text(db, "SELECT value FROM meta WHERE key = 'schema_version'") == "2");
+    CHECK(query_text(db, "SELECT value FROM meta WHERE key = 'schema_version'") == "3");
     CHECK(query_text(db, "SELECT group_concat(name || ':' || kind || ':' || interface, ',') FROM buses") ==
           "adc-429:a429:" + dir.path + "/a429-adc,nav-can:can:vcan0");
-    // The word little-endian; the label as people write it (0203 octal = 131).
-    CHECK(query_text(db, "SELECT hex(data) || ' ' || id || ' ' || flags || ' ' || len FROM frames WHERE kind = 0") ==
-          "C1407E65 131 2 4");
-    CHECK(query_int(db, "SELECT t_capture_ns FROM frames WHERE kind = 0") == kT0);
-    CHECK(query_text(db, "SELECT hex(data) FROM frames WHERE kind = 1 AND id = 291 AND direction = 0") == "112233");
-    // Extended: bit 31 set on the 29-bit id.
-    CHECK(query_int(db, "SELECT id FROM frames WHERE kind = 1 AND len = 8") == 0x98FEF100);
-    CHECK(query_int(db, "SELECT flags FROM frames WHERE id = 1110") == 3);  // FD | BRS
-    CHECK(query_int(db, "SELECT flags FROM frames WHERE id = 2047") == 4);  // remote
-    CHECK(query_int(db, "SELECT count(*) FROM frames WHERE direction = 1") == 1);
-    CHECK(query_int(db, "SELECT value FROM counters WHERE scope = 'recorder' AND name = 'frames_written'") == 6);
+    // One block for the batch: its first frame byte for byte as frame_block.hpp lays it out, written by hand:
+    // bus 0, kind 0, direction 0, flags 2 (channel), len 4, id 131 (label 0203), 1.5 s (0x3FF8000000000000),
+    // kT0 = 0x17979CFE3D85CD15 ns, then the word little-endian.
+    CHECK(query_int(db, "SELECT count(*) FROM frame_blocks") == 1);
+    CHECK(query_int(db, "SELECT count FROM frame_blocks") == 6);
+    CHECK(query_text(db, "SELECT first_t_s || ' ' || last_t_s FROM frame_blocks") == "1.5 2.5");
+    CHECK(query_text(db, "SELECT hex(substr(records, 1, 30)) FROM frame_blocks") ==
+          "0000"
+          "00"
+          "00"
+          "02"
+          "04"
+          "83000000"
+          "000000000000F83F"
+          "15CD853DFE9C9717"
+          "C1407E65");
+    CHECK(query_int(db, "SELECT value FROM counters WHERE scope = 'recorder' AND name = 'frames_written'") ==
+          6);
     sqlite3_close(db);
+
+    record::Database rdb(path, record::Database::Mode::read_only);
+    std::vector<engine::FrameRecord> back;
+    CHECK(record::for_each_recorded_frame(rdb, [&](const engine::FrameRecord& f) { back.push_back(f); }) ==
+          6);
+    REQUIRE(back.size() == 6);
+    CHECK(record::word_of(back[0]) == 0x657E40C1u);
+    CHECK(back[0].t_capture_ns == kT0);
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        CAPTURE(i);
+        CHECK(back[i + 1].kind == engine::FrameKind::can_frame);
+        CHECK(back[i + 1].bus == 1);
+        CHECK(can::same_on_wire(record::can_frame_of(back[i + 1]), frames[i]));
+    }
+    CHECK(back[2].id == 0x98FEF100);  // extended: bit 31 set on the 29-bit id
+    CHECK(back[3].flags == 3);        // FD | BRS
+    CHECK(back[4].flags == 4);        // remote
+    CHECK(back[5].direction == engine::FrameDirection::out);
+}
+
+TEST_CASE("record: a malformed frame block is refused, the frames before it kept") {
+    engine::FrameRecord f{};
+    f.kind = engine::FrameKind::can_frame, f.len = 8, f.id = 0x123;
+    std::vector<std::uint8_t> block;
+    record::append_frame(block, f);
+    record::append_frame(block, f);
+    CHECK(block.size() == 2 * (record::kFrameHeaderBytes + 8));
+    std::size_t n = 0;
+    const auto count = [&](const engine::FrameRecord&) { ++n; };
+    CHECK(record::for_each_frame(block, count));
+    CHECK(n == 2);
+    n = 0;
+    CHECK_FALSE(record::for_each_frame(std::span(block).first(block.size() - 1), count));  // truncated data
+    CHECK(n == 1);
+    n = 0;
+    CHECK_FALSE(record::for_each_frame(std::span(block).first(record::kFrameHeaderBytes - 1), count));
+    CHECK(n == 0);
+    block[2] = 7;  // no such kind
+    CHECK_FALSE(record::for_each_frame(block, count));
+    block[2] = 1;
+    block[5] = 65;  // longer than any frame
+    CHECK_FALSE(record::for_each_frame(block, count));
 }
 
 TEST_CASE("record: the candump export parses back into the recorded frames") {
@@ -86,7 +137,8 @@ TEST_CASE("record: the candump export parses back into the recorded frames") {
     const auto frames = sample_frames();
     {
         auto rec = record::SqliteRecorder::open(path, config);
-        for (const auto& f : frames) rec->on_frame(record::frame_record_of(f, 1, engine::FrameDirection::in, 0));
+        for (const auto& f : frames)
+            rec->on_frame(record::frame_record_of(f, 1, engine::FrameDirection::in, 0));
         rec->on_frame(record::frame_record_of_word(0x657E40C1u, 0, 0, engine::FrameDirection::in, 0, kT0));
         rec->finish(record::RunTotals{}, engine::Summary{});
     }
@@ -151,7 +203,8 @@ TEST_CASE("record: a full frame queue drops, counts and records the drops") {
     CHECK(c.frames_written == c.frames_queued);
     sqlite3* db = nullptr;
     REQUIRE(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK);
-    CHECK(query_int(db, "SELECT count(*) FROM frames") == static_cast<std::int64_t>(c.frames_written));
+    CHECK(query_int(db, "SELECT sum(count) FROM frame_blocks") ==
+          static_cast<std::int64_t>(c.frames_written));
     CHECK(query_int(db, "SELECT value FROM counters WHERE scope = 'recorder' AND name = 'frames_dropped'") ==
           static_cast<std::int64_t>(c.frames_dropped));
     sqlite3_close(db);

@@ -53,10 +53,21 @@ per = sum(len(list(csv.reader(open(f"{work}/csv/samples/{name}.csv")))) - 1 for 
 assert per == db.execute("SELECT count(*) FROM samples").fetchone()[0]
 # The record holds every raw ARINC-429 word in and out: the export lists those, with their bus and direction.
 words = [l.split() for l in open(f"{work}/words.txt") if not l.startswith("#")]
-raw = db.execute("SELECT count(*) FROM frames WHERE kind = 0").fetchone()[0]
+# Raw frames are packed into frame_blocks (bridge/record/frame_block.hpp): unpacked here with struct.
+import struct
+frames = []
+for (records,) in db.execute("SELECT records FROM frame_blocks ORDER BY rowid"):
+    at = 0
+    while at < len(records):
+        bus, kind, direction, flags, n, id_, t, ns = struct.unpack_from("<HBBBBIdq", records, at)
+        frames.append((kind, direction))
+        at += 26 + n
+raw = sum(1 for k, d in frames if k == 0)
+assert len(list(csv.reader(open(f"{work}/csv/frames.csv")))) == len(frames) + 1  # one row per frame
 assert raw > 0 and len(words) == raw, (len(words), raw)
+assert raw + sum(1 for k, d in frames if k == 1) == db.execute("SELECT sum(count) FROM frame_blocks").fetchone()[0]
 buses = {r[0] for r in db.execute("SELECT name FROM buses WHERE kind = 'a429'")}
-ins = db.execute("SELECT count(*) FROM frames WHERE kind = 0 AND direction = 0").fetchone()[0]
+ins = sum(1 for k, d in frames if k == 0 and d == 0)
 assert sum(1 for w in words if w[2] == "in") == ins
 for t, bus, direction, label, sdi, ssm, word in words:
     w = int(word, 16)
