@@ -19,9 +19,13 @@ namespace hilgate::bench {
 
 namespace {
 
-constexpr const char* kCanModels[] = {"adc.pressure_altitude_m", "adc.cas_mps",
-                                      "ins.pitch_deg",           "ins.roll_deg",
-                                      "ins.heading_deg",         "adc.tas_mps"};
+struct CanModel {
+    const char* model;
+    const char* unit;  // the model output's SI unit, as the binding carries it
+};
+constexpr CanModel kCanModels[] = {{"adc.pressure_altitude_m", "m"}, {"adc.cas_mps", "m/s"},
+                                   {"ins.pitch_deg", "deg"},         {"ins.roll_deg", "deg"},
+                                   {"ins.heading_deg", "deg"},       {"adc.tas_mps", "m/s"}};
 constexpr int kFirstCanId = 100;
 
 struct ModbusRegister {
@@ -84,13 +88,16 @@ std::string load_config(const LoadPlan& plan) {
           << "\"\nkind = \"can\"\ninterface = \"vcan" << 2 * k + 1
           << "\"\nfallback = \"loopback\"\nreadback = true\n\n";
     for (int k = 0; k < plan.can_buses; ++k)
-        for (int j = 0; j < n; ++j)
-            c << "[[parameter]]\nname = \"" << can_sensor_bus(k) << "_" << j << "\"\nmodel = \""
-              << kCanModels[j % std::size(kCanModels)] << "\"\non_failed = \"pass\"\nremove_bias = false\n"
+        for (int j = 0; j < n; ++j) {
+            const CanModel& m = kCanModels[j % std::size(kCanModels)];
+            c << "[[parameter]]\nname = \"" << can_sensor_bus(k) << "_" << j << "\"\nmodel = \"" << m.model
+              << "\"\non_failed = \"pass\"\nremove_bias = false\n"
               << "source = { bus = \"" << can_sensor_bus(k) << "\", id = " << kFirstCanId + j
-              << ", type = \"FLOAT\", unit = \"m\", max_interval_ms = " << 2e3 * period_s << " }\n"
+              << ", type = \"FLOAT\", unit = \"" << m.unit << "\", max_interval_ms = " << 2e3 * period_s
+              << " }\n"
               << "publish = { bus = \"" << can_sut_bus(k) << "\", id = " << kFirstCanId + j
-              << ", type = \"FLOAT\", unit = \"m\" }\n\n";
+              << ", type = \"FLOAT\", unit = \"" << m.unit << "\" }\n\n";
+        }
     if (plan.modbus_devices == 0) return c.str();
     if (plan.modbus_ports.size() != static_cast<std::size_t>(plan.modbus_devices) + 1)
         throw std::runtime_error("the Modbus peers' ports are not known");

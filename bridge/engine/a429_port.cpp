@@ -118,6 +118,7 @@ void A429Port::on_readback() {
         auto n = readback_->read(buffer);
         if (!n || *n == 0) break;
         readback_framer_->feed(std::span(buffer.data(), *n), *readback_sink_);
+        if (*n < buffer.size()) break;  // drained: the level-triggered loop wakes again for more
     }
     readback_counters_.framing_errors = readback_framer_->counters().framing_errors;
 }
@@ -212,6 +213,9 @@ void A429Port::on_readable() {
         }
         if (*n == 0) break;
         reader_framer_->feed(std::span(buffer.data(), *n), *this);
+        // A short read drained the port: one read(2) per wake, not a second one to hear EAGAIN (the
+        // level-triggered loop wakes again for more).
+        if (*n < buffer.size()) break;
     }
 }
 
