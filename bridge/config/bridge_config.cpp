@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include "bridge/config/toml_reader.hpp"
+#include "models/sensors/sensor_model.hpp"
 
 namespace hilgate::config {
 
@@ -172,6 +173,26 @@ ParameterConfig parse_parameter(const toml::table& t) {
     return p;
 }
 
+// The unit of "<sensor>.<output>" from a default-built model of the sensor's type ("" when unknown; the
+// sensor's own section is checked where the models are built).
+std::string model_unit(const toml::table& doc, std::string_view model) {
+    const auto dot = model.find('.');
+    const auto* sensors = doc.get_as<toml::array>("sensor");
+    if (dot == std::string_view::npos || !sensors) return "";
+    for (const auto& node : *sensors) {
+        const auto* t = node.as_table();
+        if (!t || (*t)["name"].value_or(std::string()) != model.substr(0, dot)) continue;
+        try {
+            const auto m = models::make_sensor((*t)["type"].value_or(std::string()), {}, 0);
+            for (const auto& o : m->outputs())
+                if (o.name == model.substr(dot + 1)) return o.unit;
+        } catch (const std::exception&) {
+            return "";
+        }
+    }
+    return "";
+}
+
 // A TLS file the bench cannot read is a configuration error, found by `check` before anything connects.
 void check_readable(const toml::table& t, std::string_view key, const std::string& path, bool directory) {
     if (path.empty()) return;
@@ -252,6 +273,7 @@ BridgeConfig parse_bridge_config(toml::table document, std::string path) {
     if (const toml::array* params = array_of_tables(document, "parameter")) {
         for (const auto& node : *params) {
             ParameterConfig p = parse_parameter(*node.as_table());
+            p.unit = model_unit(document, p.model);
             for (const auto& q : c.parameters)
                 if (q.name == p.name) fail_at(node, "parameter '" + p.name + "' is defined twice");
             const auto check_bus = [&](const Binding& b) {

@@ -56,6 +56,7 @@ struct ParameterConfig {
     std::string name;
     std::string model;  // "<sensor>.<output>": the reference (and, on emulated buses, the realisation)
     bool circular = false;  // an angle in degrees that wraps at 360 (heading, track)
+    std::string unit;       // the model output's SI unit ("m", "deg", "1"; "" unknown): bus units convert to it
     std::optional<Binding> source;
     std::vector<Binding> publish;
     validate::ValidationSettings validation;

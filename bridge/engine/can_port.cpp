@@ -1,12 +1,15 @@
 #include "bridge/engine/can_port.hpp"
 
+#include <sys/epoll.h>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
-#include <sys/epoll.h>
 
 #include "bridge/config/toml_reader.hpp"
 #include "bridge/record/frames.hpp"
+#include "drivers/can/dbc.hpp"
 #include "drivers/can/loopback.hpp"
 #include "drivers/socketcan/socketcan_bus.hpp"
 
@@ -20,7 +23,8 @@ std::optional<canas::DataType> parse_type(std::string_view text) {
     for (std::uint8_t t = 0; t < 32; ++t) {
         const auto layout = canas::layout_of(t);
         if (!layout || layout->count != 1) continue;
-        if (layout->kind != canas::TypeLayout::Kind::real && layout->kind != canas::TypeLayout::Kind::signed_int &&
+        if (layout->kind != canas::TypeLayout::Kind::real &&
+            layout->kind != canas::TypeLayout::Kind::signed_int &&
             layout->kind != canas::TypeLayout::Kind::unsigned_int)
             continue;
         if (layout->name == text) return static_cast<canas::DataType>(t);
@@ -38,9 +42,11 @@ std::string describe_error(const can::CanError& e) {
 
 CanPort::CanPort(const config::BusConfig& bus, std::uint16_t index, bool open_devices)
     : BusPort(bus, index), open_(open_devices) {
-    config::check_keys(bus.extra, {"interface", "fallback", "node_id", "receive_buffer_bytes"}, "a can bus");
+    config::check_keys(bus.extra, {"interface", "fallback", "node_id", "receive_buffer_bytes", "dbc"},
+                       "a can bus");
     interface_ = config::get<std::string>(bus.extra, "interface").value_or("");
-    if (interface_.empty()) throw ConfigError(bus.file, bus.line, "a can bus needs interface = \"can0\" (or a vcan)");
+    if (interface_.empty())
+        throw ConfigError(bus.file, bus.line, "a can bus needs interface = \"can0\" (or a vcan)");
     const auto fallback = config::get<std::string>(bus.extra, "fallback").value_or("none");
     if (fallback != "none" && fallback != "loopback")
         throw ConfigError(bus.file, bus.line, "fallback is none or loopback");
@@ -48,13 +54,29 @@ CanPort::CanPort(const config::BusConfig& bus, std::uint16_t index, bool open_de
     const auto node = config::get<std::int64_t>(bus.extra, "node_id").value_or(1);
     if (node < 1 || node > 255) throw ConfigError(bus.file, bus.line, "node_id is 1..255");
     node_id_ = static_cast<std::uint8_t>(node);
-    receive_buffer_bytes_ = static_cast<int>(config::get<std::int64_t>(bus.extra, "receive_buffer_bytes").value_or(0));
+    receive_buffer_bytes_ =
+        static_cast<int>(config::get<std::int64_t>(bus.extra, "receive_buffer_bytes").value_or(0));
+    if (auto name = config::get<std::string>(bus.extra, "dbc")) load_dbc(*name);
     if (!open_devices) return;
     loopback_ = allow_loopback_ && !can::kernel_has_can();
     bus_ = open_node(true);
 }
 
 CanPort::~CanPort() = default;
+
+// Relative to the file the bus is written in (the copied key keeps no source position: errors are at the
+// bus).
+void CanPort::load_dbc(const std::string& name) {
+    const auto& bus = config();
+    const std::filesystem::path path(name);
+    const auto base = std::filesystem::path(bus.file).parent_path();
+    dbc_path_ = path.is_absolute() || base.empty() ? name : (base / path).string();
+    auto map = can::read_dbc(dbc_path_);
+    if (!map && map.error().line == 0)
+        throw ConfigError(bus.file, bus.line, "dbc '" + dbc_path_ + "': " + map.error().message);
+    if (!map) throw ConfigError(dbc_path_, static_cast<int>(map.error().line), map.error().message);
+    dbc_ = std::move(*map);
+}
 
 // A node that only sends still gets every frame of the bus queued unless filtered: this filter passes only
 // the one extended id 0x1FFFFFFF (an empty filter set means "everything" in our CanBus interface).
@@ -64,7 +86,8 @@ std::unique_ptr<can::CanBus> CanPort::open_node(bool receive) {
     auto node = open_transport();
     if (!receive)
         if (auto set = node->set_filters(std::span(&kReceiveAlmostNothing, 1)); !set)
-            throw ConfigError(config().file, config().line, "bus '" + config().name + "': filters: " + describe_error(set.error()));
+            throw ConfigError(config().file, config().line,
+                              "bus '" + config().name + "': filters: " + describe_error(set.error()));
     return node;
 }
 
@@ -77,12 +100,15 @@ std::unique_ptr<can::CanBus> CanPort::open_transport() {
         auto opened = can::SocketCanBus::open(interface_, s);
         if (opened) return std::move(*opened);
         if (!allow_loopback_ || bus_)
-            throw ConfigError(bus.file, bus.line, "bus '" + bus.name + "': " + interface_ + ": " +
-                                                      describe_error(opened.error()));
+            throw ConfigError(
+                bus.file, bus.line,
+                "bus '" + bus.name + "': " + interface_ + ": " + describe_error(opened.error()));
         loopback_ = true;  // the interface is not there (no vcan, no permission): the in-process bus
     }
     auto opened = can::LoopbackBus::open("hilgate:" + interface_, {.queue_capacity = 4096});
-    if (!opened) throw ConfigError(bus.file, bus.line, "bus '" + bus.name + "': loopback: " + describe_error(opened.error()));
+    if (!opened)
+        throw ConfigError(bus.file, bus.line,
+                          "bus '" + bus.name + "': loopback: " + describe_error(opened.error()));
     return std::move(*opened);
 }
 
@@ -93,60 +119,207 @@ void apply_data_type(Measurement& m, canas::DataType type, const units::Conversi
     m.quantum = no_value || type == canas::DataType::float_ ? 0.0 : unit.scale;  // integers: one count
 }
 
-CanBinding read_can_binding(const config::Binding& b, bool input) {
-    const std::string_view what = input ? "a source binding on a can bus" : "a publish binding on a can bus";
-    if (input) config::check_keys(b.spec, {"id", "name", "type", "unit", "min_interval_ms", "max_interval_ms"}, what);
-    else config::check_keys(b.spec, {"id", "name", "type", "unit"}, what);
+std::uint32_t no_value_raw(const canas::Message& message) {
+    const std::uint32_t code =
+        (std::uint32_t{message.data[1]} << 16) | (std::uint32_t{message.data[2]} << 8) | message.data[3];
+    return (std::uint32_t{message.data_type} << 24) | (message.data_type == 1 ? code : 0);
+}
+
+canas::DataType no_value_type(std::uint32_t raw) {
+    return (raw >> 24) == 1 ? canas::DataType::error : canas::DataType::nodata;
+}
+
+namespace {
+
+CanBinding canas_binding(const config::Binding& b, std::string_view what) {
     const canas::Parameter* standard = nullptr;
     std::int64_t id = -1;
     if (auto name = config::get<std::string>(b.spec, "name")) {
         for (const auto& row : canas::standard_parameters())
             if (row.name == *name) standard = &row;
-        if (!standard) throw ConfigError(b.file, b.line, "'" + *name + "' is not a CANaerospace standard parameter name");
+        if (!standard)
+            throw ConfigError(b.file, b.line,
+                              "'" + *name + "' is not a CANaerospace standard parameter name");
         id = standard->id;
     }
     if (auto explicit_id = config::get<std::int64_t>(b.spec, "id")) {
-        if (standard && *explicit_id != id) throw ConfigError(b.file, b.line, "id and name name different parameters");
+        if (standard && *explicit_id != id)
+            throw ConfigError(b.file, b.line, "id and name name different parameters");
         id = *explicit_id;
         standard = canas::find_parameter(static_cast<std::uint16_t>(id & 0x7FF));
     }
-    if (id < 0 || id > 2047) throw ConfigError(b.file, b.line, std::string(what) + " needs id = 0..2047 (11-bit) or name");
+    if (id < 0 || id > 2047)
+        throw ConfigError(
+            b.file, b.line,
+            std::string(what) + " needs id = 0..2047 (11-bit) or name, or a DBC message and signal");
     const auto type_text = config::get<std::string>(b.spec, "type").value_or("FLOAT");
     const auto type = parse_type(type_text);
-    if (!type) throw ConfigError(b.file, b.line, "type '" + type_text + "' is not a one-element numeric CANaerospace type (FLOAT, LONG, SHORT, ...)");
-    std::string unit_text = config::get<std::string>(b.spec, "unit").value_or(standard ? std::string(standard->unit) : "");
+    if (!type)
+        throw ConfigError(b.file, b.line,
+                          "type '" + type_text +
+                              "' is not a one-element numeric CANaerospace type (FLOAT, LONG, SHORT, ...)");
+    std::string unit_text =
+        config::get<std::string>(b.spec, "unit").value_or(standard ? std::string(standard->unit) : "");
     const auto unit = units::to_si(unit_text);
     if (!unit) throw ConfigError(b.file, b.line, "unit '" + unit_text + "' has no SI conversion");
-    return {static_cast<std::uint16_t>(id), *type, *unit};
+    return {static_cast<std::uint16_t>(id), *type, *unit, std::nullopt};
 }
 
-Intervals CanPort::bind_input(std::size_t parameter, const config::ParameterConfig&, const config::Binding& b) {
-    const Bound bound{read_can_binding(b, true), parameter};
-    if (input_of_id_[bound.id] != 0) throw ConfigError(b.file, b.line, "CAN id " + std::to_string(bound.id) + " is bound twice on this bus");
-    inputs_.push_back(bound);
-    input_of_id_[bound.id] = static_cast<std::int32_t>(inputs_.size());
-    if (input_by_parameter_.size() <= parameter) input_by_parameter_.resize(parameter + 1);
-    input_by_parameter_[parameter] = inputs_.size() - 1;
-    // CANaerospace defines no rates: the stream's expected interval is the binding's (0: not checked).
+// By name, or by id (an 11-bit and a 29-bit message of one number: by name only).
+const can::MessageDef& find_message(const config::Binding& b, const can::SignalMap& dbc) {
+    const toml::node* node = b.spec.get("message");
+    const can::MessageDef* m = nullptr;
+    if (auto name = node->value_exact<std::string>()) {
+        m = dbc.find(*name);
+        if (!m) throw ConfigError(b.file, b.line, "the DBC has no message '" + *name + "'");
+    } else if (auto id = node->value_exact<std::int64_t>(); id && *id >= 0 && *id <= can::kExtendedIdMask) {
+        const auto* standard = dbc.find(static_cast<std::uint32_t>(*id), false);
+        const auto* extended = dbc.find(static_cast<std::uint32_t>(*id), true);
+        if (standard && extended)
+            throw ConfigError(b.file, b.line, "two DBC messages have id " + std::to_string(*id));
+        m = standard ? standard : extended;
+        if (!m) throw ConfigError(b.file, b.line, "the DBC has no message with id " + std::to_string(*id));
+    } else {
+        throw ConfigError(b.file, b.line, "message is a DBC message name or id");
+    }
+    if (m->length > can::kClassicMaxLen)
+        throw ConfigError(b.file, b.line, "message '" + m->name + "' is CAN FD: not supported");
+    return *m;
+}
+
+CanBinding dbc_binding(const config::Binding& b, const can::SignalMap* dbc) {
+    if (!dbc)
+        throw ConfigError(b.file, b.line, "message and signal need a DBC: dbc = \"file.dbc\" on the bus");
+    if (!b.spec.contains("message") || !b.spec.contains("signal"))
+        throw ConfigError(b.file, b.line, "a DBC binding needs both message and signal");
+    const auto& message = find_message(b, *dbc);
+    const auto name = config::get<std::string>(b.spec, "signal").value();
+    const can::Signal* s = message.signal(name);
+    if (!s) throw ConfigError(b.file, b.line, "message '" + message.name + "' has no signal '" + name + "'");
+    const std::string unit_text = config::get<std::string>(b.spec, "unit").value_or(s->unit);
+    const auto unit = units::to_si(unit_text);
+    if (!unit)
+        throw ConfigError(
+            b.file, b.line,
+            "signal '" + name + "': unit '" + unit_text + "' has no SI conversion (say unit = \"...\")");
+    const DbcSignalRef ref{static_cast<std::uint16_t>(&message - dbc->messages.data()),
+                           static_cast<std::uint16_t>(s - message.signals.data()),
+                           std::abs(s->scale) * unit->scale};
+    return {0, canas::DataType::float_, *unit, ref};
+}
+
+}  // namespace
+
+CanBinding read_can_binding(const config::Binding& b, const config::ParameterConfig& p, bool input,
+                            const can::SignalMap* dbc) {
+    const std::string_view what = input ? "a source binding on a can bus" : "a publish binding on a can bus";
+    if (input)
+        config::check_keys(
+            b.spec, {"id", "name", "type", "unit", "message", "signal", "min_interval_ms", "max_interval_ms"},
+            what);
+    else
+        config::check_keys(b.spec, {"id", "name", "type", "unit", "message", "signal"}, what);
+    const bool dbc_style = b.spec.contains("message") || b.spec.contains("signal");
+    if (dbc_style && (b.spec.contains("id") || b.spec.contains("name") || b.spec.contains("type")))
+        throw ConfigError(
+            b.file, b.line,
+            "a can binding is CANaerospace (id / name, type) or a DBC signal (message, signal), not both");
+    CanBinding binding = dbc_style ? dbc_binding(b, dbc) : canas_binding(b, what);
+    const auto si =
+        p.unit.empty() ? std::nullopt : units::to_si(p.unit == "1" ? "" : p.unit);  // "1": dimensionless
+    if (si && si->si_unit != binding.unit.si_unit)
+        throw ConfigError(b.file, b.line,
+                          "the bus unit converts to '" + std::string(binding.unit.si_unit) +
+                              "', parameter '" + p.name + "' is in '" + p.unit + "'");
+    return binding;
+}
+
+const CanBinding* CanPort::input_binding(std::size_t parameter) const {
+    if (parameter >= input_by_parameter_.size() || !input_by_parameter_[parameter]) return nullptr;
+    return &inputs_[*input_by_parameter_[parameter]];
+}
+
+Intervals CanPort::bind_input(std::size_t parameter, const config::ParameterConfig& p,
+                              const config::Binding& b) {
+    Bound bound{read_can_binding(b, p, true, dbc_ ? &*dbc_ : nullptr), parameter};
+    // CANaerospace and most DBC files define no rates: the stream's expected interval is the binding's (0:
+    // not checked).
     const double min_s = config::get<double>(b.spec, "min_interval_ms").value_or(0) * 1e-3;
     const double max_s = config::get<double>(b.spec, "max_interval_ms").value_or(0) * 1e-3;
     if (min_s < 0 || max_s < 0 || (max_s > 0 && min_s > max_s))
         throw ConfigError(b.file, b.line, "min_interval_ms <= max_interval_ms, both >= 0");
+    if (bound.dbc) {
+        bind_dbc_input(bound, b);
+    } else {
+        if (input_of_id_[bound.id] != 0)
+            throw ConfigError(b.file, b.line,
+                              "CAN id " + std::to_string(bound.id) + " is bound twice on this bus");
+        inputs_.push_back(bound);
+        input_of_id_[bound.id] = static_cast<std::int32_t>(inputs_.size());
+    }
+    if (input_by_parameter_.size() <= parameter) input_by_parameter_.resize(parameter + 1);
+    input_by_parameter_[parameter] = inputs_.size() - 1;
     return {min_s, max_s};
 }
 
-void CanPort::bind_output(std::size_t parameter, const config::ParameterConfig&, const config::Binding& b) {
+void CanPort::bind_dbc_input(Bound bound, const config::Binding& b) {
+    const can::MessageDef& def = dbc_->messages[bound.dbc->message];
+    auto in = std::find_if(dbc_in_.begin(), dbc_in_.end(), [&](const DbcIn& d) { return d.def == &def; });
+    if (in == dbc_in_.end()) {
+        if (!def.extended && input_of_id_[def.id] != 0)
+            throw ConfigError(b.file, b.line,
+                              "CAN id " + std::to_string(def.id) + " is bound twice on this bus");
+        DbcIn fresh{&def, {}, std::vector<can::SignalValue>(def.signals.size()), std::nullopt, {}, 0};
+        fresh.image.id = def.id;
+        fresh.image.extended = def.extended;
+        fresh.image.len = def.length;
+        dbc_in_.push_back(std::move(fresh));
+        in = dbc_in_.end() - 1;
+        if (!def.extended) input_of_id_[def.id] = -static_cast<std::int32_t>(dbc_in_.size());
+    }
+    for (std::size_t i : in->bound)
+        if (inputs_[i].dbc->signal == bound.dbc->signal)
+            throw ConfigError(
+                b.file, b.line,
+                "signal '" + def.signals[bound.dbc->signal].name + "' is bound twice on this bus");
+    bound.message = static_cast<std::size_t>(in - dbc_in_.begin());
+    inputs_.push_back(bound);
+    in->bound.push_back(inputs_.size() - 1);
+    if (!in->lead && def.signals[bound.dbc->signal].mux != can::MuxRole::multiplexed)
+        in->lead = inputs_.size() - 1;
+}
+
+std::size_t CanPort::dbc_output(std::uint16_t message) {
+    const can::MessageDef& def = dbc_->messages[message];
+    for (std::size_t i = 0; i < dbc_out_.size(); ++i)
+        if (dbc_out_[i].def == &def) return i;
+    DbcOut out{&def, {}};
+    out.image.id = def.id;
+    out.image.extended = def.extended;
+    out.image.len = def.length;
+    dbc_out_.push_back(out);
+    return dbc_out_.size() - 1;
+}
+
+void CanPort::bind_output(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b) {
     if (outputs_by_parameter_.size() <= parameter) outputs_by_parameter_.resize(parameter + 1);
-    outputs_by_parameter_[parameter].push_back({read_can_binding(b, false), parameter});
+    Bound bound{read_can_binding(b, p, false, dbc_ ? &*dbc_ : nullptr), parameter};
+    if (bound.dbc) bound.message = dbc_output(bound.dbc->message);
+    outputs_by_parameter_[parameter].push_back(bound);
 }
 
 void CanPort::start() {
     if (!open_) return;
     std::vector<can::CanFilter> filters;
-    for (const auto& in : inputs_) filters.push_back({in.id, can::kStandardIdMask, false});
+    for (const auto& in : inputs_)
+        if (!in.dbc) filters.push_back({in.id, can::kStandardIdMask, false});
+    for (const auto& in : dbc_in_)
+        filters.push_back(
+            {in.def->id, in.def->extended ? can::kExtendedIdMask : can::kStandardIdMask, in.def->extended});
     if (filters.empty()) filters.push_back(kReceiveAlmostNothing);  // nothing bound to read
     if (auto set = bus_->set_filters(filters); !set)
-        throw ConfigError(config().file, config().line, "bus '" + config().name + "': filters: " + describe_error(set.error()));
+        throw ConfigError(config().file, config().line,
+                          "bus '" + config().name + "': filters: " + describe_error(set.error()));
     if (emulated()) far_end_ = open_node(false);
     if (config().readback) readback_ = open_node(true);
     if (loopback_)
@@ -180,38 +353,69 @@ void CanPort::on_readable() {
     }
 }
 
+CanPort::DbcIn* CanPort::dbc_input_of(const can::CanFrame& f) {
+    if (!f.extended)
+        return f.id <= 2047 && input_of_id_[f.id] < 0
+                   ? &dbc_in_[static_cast<std::size_t>(-input_of_id_[f.id] - 1)]
+                   : nullptr;
+    for (auto& in : dbc_in_)
+        if (in.def->extended && in.def->id == f.id) return &in;
+    return nullptr;
+}
+
+const CanPort::DbcOut* CanPort::dbc_output_of(const can::CanFrame& f) const {
+    for (const auto& out : dbc_out_)
+        if (out.def->id == f.id && out.def->extended == f.extended) return &out;
+    return nullptr;
+}
+
+double CanPort::capture_time_s(const can::CanFrame& f, double emulated_at_s) const {
+    if (emulated())
+        return emulated_at_s;  // what the emulated sensor sampled, as a converter's timestamp says
+    double t_s = host_->clock_s();
+    if (f.timestamp_ns) {  // the kernel's receive time, earlier than now by the queueing delay
+        const double age_s = std::max(0.0, static_cast<double>(realtime_ns() - f.timestamp_ns) * 1e-9);
+        t_s = std::max(0.0, t_s - age_s * host_->speed());
+    }
+    return t_s;
+}
+
 void CanPort::deliver(const can::CanFrame& f) {
     ++counters_.frames_in;
     record(f, FrameDirection::in);
-    if (f.extended || f.error || f.id > 2047 || input_of_id_[f.id] == 0) {
+    if (f.error || f.rtr) {
         ++counters_.unknown_ids;
         return;
     }
-    const Bound& b = inputs_[static_cast<std::size_t>(input_of_id_[f.id] - 1)];
+    if (DbcIn* in = dbc_input_of(f)) {
+        deliver_dbc(*in, f);
+        return;
+    }
+    if (f.extended || f.id > 2047 || input_of_id_[f.id] <= 0) {
+        ++counters_.unknown_ids;
+        return;
+    }
+    deliver_canas(inputs_[static_cast<std::size_t>(input_of_id_[f.id] - 1)], f);
+}
+
+void CanPort::deliver_canas(const Bound& b, const can::CanFrame& f) {
     const auto message = canas::parse(f);
     if (!message) {
         ++counters_.decode_errors;
         return;
     }
-    switch (checker_.check(b.id, message->message_code)) {
-        case canas::MessageCodeChecker::Verdict::lost: ++counters_.lost; break;
-        case canas::MessageCodeChecker::Verdict::repeated: ++counters_.repeated; break;
-        default: break;
-    }
+    const auto verdict = checker_.check(b.id, message->message_code);
+    if (verdict == canas::MessageCodeChecker::Verdict::lost) ++counters_.lost;
+    if (verdict == canas::MessageCodeChecker::Verdict::repeated) ++counters_.repeated;
     Measurement m;
-    m.t_s = host_->clock_s();
-    if (emulated()) {
-        m.t_s = emulated_at_s_[b.id];  // what the emulated sensor sampled, as a converter's timestamp says
-    } else if (f.timestamp_ns) {  // the kernel's receive time, earlier than now by the queueing delay
-        const double age_s = std::max(0.0, static_cast<double>(realtime_ns() - f.timestamp_ns) * 1e-9);
-        m.t_s = std::max(0.0, m.t_s - age_s * host_->speed());
-    }
+    m.t_s = capture_time_s(f, emulated_at_s_[b.id]);
     m.raw = (std::uint32_t{message->data[0]} << 24) | (std::uint32_t{message->data[1]} << 16) |
             (std::uint32_t{message->data[2]} << 8) | message->data[3];
     const auto type = static_cast<canas::DataType>(message->data_type);
     if (type == canas::DataType::nodata || type == canas::DataType::error) {
         apply_data_type(m, type, b.unit);
         m.value = std::nan("");
+        m.raw = no_value_raw(*message);
         host_->on_measurement(b.parameter, m);
         return;
     }
@@ -228,11 +432,50 @@ void CanPort::deliver(const can::CanFrame& f) {
     host_->on_measurement(b.parameter, m);
 }
 
+void CanPort::deliver_dbc(DbcIn& in, const can::CanFrame& f) {
+    const can::MessageDef& def = *in.def;
+    std::optional<std::uint64_t> selector;
+    if (def.multiplexor >= 0) {
+        selector = can::extract_raw(std::span(f.data.data(), f.len),
+                                    def.signals[static_cast<std::size_t>(def.multiplexor)]);
+        if (!selector) {
+            ++counters_.decode_errors;
+            return;
+        }
+    }
+    // A frame too short for a bound signal it carries is malformed: none of it is used.
+    for (std::size_t i : in.bound) {
+        const can::Signal& s = def.signals[inputs_[i].dbc->signal];
+        if (s.mux == can::MuxRole::multiplexed && *selector != s.mux_value) continue;
+        if (can::bytes_needed(s) > f.len) {
+            ++counters_.decode_errors;
+            return;
+        }
+    }
+    can::decode_message(def, f, in.values);
+    Measurement m;
+    m.t_s = capture_time_s(f, in.emulated_at_s);
+    for (std::size_t i : in.bound) {
+        const Bound& b = inputs_[i];
+        const can::SignalValue& v = in.values[b.dbc->signal];
+        if (!v.present) continue;  // a multiplexed signal this frame does not carry
+        m.value = b.unit.to_si(v.value);
+        m.raw = static_cast<std::uint32_t>(v.raw);
+        m.quantum = b.dbc->quantum_si;
+        host_->on_measurement(b.parameter, m);
+    }
+}
+
 void CanPort::on_readback() {
     can::CanFrame f;
     for (int i = 0; i < 256; ++i) {
         auto got = readback_->receive(f);
         if (!got || !*got) break;
+        if (dbc_output_of(f)) {  // a DBC signal carries no status: what went out was normal
+            ++counters_.readback_frames;
+            ++counters_.readback_normal;
+            continue;
+        }
         const auto message = canas::parse(f);
         if (!message) continue;
         ++counters_.readback_frames;
@@ -255,8 +498,9 @@ bool CanPort::send(can::CanBus& bus, const Bound& b, double value_si, PublishSta
     } else {
         const bool failed = status == PublishStatus::failure_warning;
         const double code = 0;  // ERROR carries an error code; 0: the value is not available
-        message = canas::make_message(b.id, node, failed ? canas::DataType::error : canas::DataType::nodata, 0,
-                                      message_code, failed ? std::span(&code, 1) : std::span<const double>{});
+        message =
+            canas::make_message(b.id, node, failed ? canas::DataType::error : canas::DataType::nodata, 0,
+                                message_code, failed ? std::span(&code, 1) : std::span<const double>{});
         if (!message) return false;
     }
     const can::CanFrame f = canas::to_frame(*message);
@@ -269,15 +513,43 @@ bool CanPort::send(can::CanBus& bus, const Bound& b, double value_si, PublishSta
     return true;
 }
 
+bool CanPort::send_dbc(can::CanBus& bus, const Bound& b, can::CanFrame& image, double value_si,
+                       PublishStatus status) {
+    if (status != PublishStatus::normal) {
+        ++counters_.withheld;
+        return false;
+    }
+    const can::MessageDef& def = dbc_->messages[b.dbc->message];
+    const can::Signal& s = def.signals[b.dbc->signal];
+    if (!can::encode_signal(s, b.unit.from_si(value_si), image)) {
+        ++counters_.out_of_range;
+        return false;
+    }
+    if (s.mux == can::MuxRole::multiplexed)  // the frame carries this signal: its multiplexor says so
+        can::insert_raw(std::span(image.data.data(), image.len),
+                        def.signals[static_cast<std::size_t>(def.multiplexor)], s.mux_value);
+    if (!bus.send(image)) {
+        ++counters_.send_errors;
+        return false;
+    }
+    if (&bus == bus_.get()) record(image, FrameDirection::out);
+    return true;
+}
+
 void CanPort::publish(std::size_t parameter, const Decision& d, validate::Health) {
     if (!bus_ || parameter >= outputs_by_parameter_.size()) return;
-    for (const Bound& out : outputs_by_parameter_[parameter])
-        if (send(*bus_, out, d.value, d.status, node_id_, message_code_out_[out.id])) ++counters_.frames_out;
+    for (const Bound& out : outputs_by_parameter_[parameter]) {
+        const bool sent = out.dbc ? send_dbc(*bus_, out, dbc_out_[out.message].image, d.value, d.status)
+                                  : send(*bus_, out, d.value, d.status, node_id_, message_code_out_[out.id]);
+        if (sent) ++counters_.frames_out;
+    }
 }
 
 void CanPort::emulate(std::size_t parameter, double t_s, double value_si, const WordFault& fault) {
-    if (!far_end_ || parameter >= input_by_parameter_.size() || !input_by_parameter_[parameter] || fault.drop) return;
+    if (!far_end_ || parameter >= input_by_parameter_.size() || !input_by_parameter_[parameter] || fault.drop)
+        return;
     const Bound& in = inputs_[*input_by_parameter_[parameter]];
+    if (in.dbc) return emulate_dbc(in, t_s, value_si, fault);
     // An ARINC-style SSM fault maps onto CANaerospace's types: 00 failure warning -> ERROR, 01/10 -> NODATA.
     PublishStatus status = PublishStatus::normal;
     if (fault.force_ssm && *fault.force_ssm != 3)
@@ -285,11 +557,32 @@ void CanPort::emulate(std::size_t parameter, double t_s, double value_si, const 
     std::uint8_t& code = message_code_emulated_[in.id];
     emulated_at_s_[in.id] = t_s;
     if (fault.corrupt_parity) ++code;  // a frame lost on the way: the receiver sees a gap in the sequence
-    if (send(*far_end_, in, value_si, status, static_cast<std::uint8_t>(node_id_ + 1), code)) ++counters_.emulated_out;
+    if (send(*far_end_, in, value_si, status, static_cast<std::uint8_t>(node_id_ + 1), code))
+        ++counters_.emulated_out;
+}
+
+// The emulated device sends a message when its lead (first non-multiplexed) signal steps, and for each step
+// of a multiplexed one (one frame per multiplexor value); the other signals are written into the frame as
+// they step. A status fault withholds the signal (DBC has no status); there is no parity or counter to
+// corrupt.
+void CanPort::emulate_dbc(const Bound& in, double t_s, double value_si, const WordFault& fault) {
+    if (fault.force_ssm && *fault.force_ssm != 3) return;
+    DbcIn& message = dbc_in_[in.message];
+    const can::Signal& s = message.def->signals[in.dbc->signal];
+    const bool sends = s.mux == can::MuxRole::multiplexed || !message.lead || &inputs_[*message.lead] == &in;
+    if (!sends) {
+        if (!can::encode_signal(s, in.unit.from_si(value_si), message.image)) ++counters_.out_of_range;
+        return;
+    }
+    message.emulated_at_s = t_s;
+    if (send_dbc(*far_end_, in, message.image, value_si, PublishStatus::normal)) ++counters_.emulated_out;
 }
 
 std::string CanPort::describe() const {
-    std::string out = "CANaerospace on " + interface_;
+    std::string out = dbc_ ? "CANaerospace and DBC " + dbc_path_ + " (" +
+                                 std::to_string(dbc_->messages.size()) + " messages) on "
+                           : "CANaerospace on ";
+    out += interface_;
     if (loopback_) out += " (in-process loopback: no SocketCAN here)";
     if (emulated()) out += ", emulated sensors";
     if (config().readback) out += ", readback";
@@ -309,6 +602,7 @@ void CanPort::counters(std::vector<NamedCounter>& out) const {
                            {"out_of_range", c.out_of_range},
                            {"send_errors", c.send_errors},
                            {"receive_errors", c.receive_errors}});
+    if (dbc_) out.push_back({"withheld", c.withheld});
     if (bus_) {
         const auto& k = bus_->counters();
         out.insert(out.end(), {{"kernel_rx_dropped", k.rx_dropped},

@@ -56,8 +56,15 @@ class PortEncodings {
         StreamEncoding e;
         e.min_interval_s = intervals.min_s;
         e.max_interval_s = intervals.max_s;
-        if (config_.buses[bus].kind == config::BusKind::can) e.can = engine::read_can_binding(*p.source, true);
-        else e.quantum_si = modbus_quantum_si(p, *p.source);
+        if (config_.buses[bus].kind == config::BusKind::can) {
+            const auto& binding = *static_cast<const engine::CanPort&>(*ports_[bus]).input_binding(parameter);
+            if (binding.dbc)
+                e.quantum_si = binding.dbc->quantum_si;  // a DBC signal: always valid, one count
+            else
+                e.can = binding;
+        } else {
+            e.quantum_si = modbus_quantum_si(p, *p.source);
+        }
         return e;
     }
 
@@ -110,7 +117,9 @@ engine::Measurement RecordedStreams::measurement(const RecordedSample& s) const 
     m.raw = s.raw;
     const StreamEncoding& e = encodings_[s.parameter];
     m.quantum = e.quantum_si;
-    if (e.can) engine::apply_data_type(m, std::isnan(s.measured) ? canas::DataType::nodata : e.can->type, e.can->unit);
+    if (e.can)
+        engine::apply_data_type(m, std::isnan(s.measured) ? engine::no_value_type(s.raw) : e.can->type,
+                                e.can->unit);
     if (e.label) {  // the same reading of the word as the ARINC-429 port's
         const auto meaning = e.label->ssm[a429::ssm_of(s.raw)];
         m.status_valid = a429::ssm_valid(meaning);

@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "bridge/config/bridge_config.hpp"
+#include "bridge/engine/can_port.hpp"
 #include "bridge/engine/channel.hpp"
 #include "drivers/arinc429/label_db.hpp"
-#include "bridge/engine/can_port.hpp"
 
 namespace hilgate::replay {
 
@@ -29,8 +29,9 @@ struct StreamEncoding {
     double quantum_si = 0;                  // Measurement::quantum: one count of an integer on the bus, in SI
     double min_interval_s = 0, max_interval_s = 0;
     // CANaerospace sources: status and resolution as the live port gives a frame of the binding's type. The
-    // sample row keeps the payload, not the data type: NaN (NODATA or ERROR) replays as NODATA, and a frame
-    // of another type (type_mismatches) with the binding's resolution.
+    // sample row keeps the payload, not the data type: NaN is NODATA or ERROR as the raw word says
+    // (engine::no_value_raw), a frame of another type (type_mismatches) has the binding's resolution. DBC
+    // signals have no status: quantum_si (one count of the signal) is all.
     std::optional<engine::CanBinding> can = std::nullopt;
 };
 

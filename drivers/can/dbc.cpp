@@ -207,12 +207,16 @@ tl::expected<SignalMap, DbcError> parse_dbc(std::string_view text) {
     return map;
 }
 
-tl::expected<SignalMap, std::string> load_dbc(const std::string& path) {
+tl::expected<SignalMap, DbcError> read_dbc(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
-    if (!in) return tl::unexpected(path + ":0: cannot open DBC file");
+    if (!in) return tl::unexpected(DbcError{0, "cannot open DBC file"});
     std::stringstream text;
     text << in.rdbuf();
-    auto map = parse_dbc(text.str());
+    return parse_dbc(text.str());
+}
+
+tl::expected<SignalMap, std::string> load_dbc(const std::string& path) {
+    auto map = read_dbc(path);
     if (!map)
         return tl::unexpected(path + ":" + std::to_string(map.error().line) + ": " + map.error().message);
     return std::move(*map);

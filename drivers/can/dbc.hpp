@@ -17,7 +17,9 @@ struct DbcError {
 };
 
 tl::expected<SignalMap, DbcError> parse_dbc(std::string_view text);
-// Reads and parses a file; the error is "path:line: message" (line 0 when the file cannot be read).
+// Reads and parses a file; line 0 in the error: the file cannot be read.
+tl::expected<SignalMap, DbcError> read_dbc(const std::string& path);
+// The same with the error as "path:line: message".
 tl::expected<SignalMap, std::string> load_dbc(const std::string& path);
 
 }  // namespace hilgate::can

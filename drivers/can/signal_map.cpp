@@ -20,6 +20,16 @@ const MessageDef* SignalMap::find(std::uint32_t id, bool extended) const {
 MessageDef* SignalMap::find(std::uint32_t id, bool extended) {
     return const_cast<MessageDef*>(std::as_const(*this).find(id, extended));
 }
+const MessageDef* SignalMap::find(std::string_view name) const {
+    for (const auto& m : messages)
+        if (m.name == name) return &m;
+    return nullptr;
+}
+const Signal* MessageDef::signal(std::string_view name) const {
+    for (const auto& s : signals)
+        if (s.name == name) return &s;
+    return nullptr;
+}
 
 namespace {
 // Walks the signal's bits from its LSB to its MSB, calling f(bit_index_in_raw, absolute_bit_position).

@@ -47,12 +47,14 @@ struct MessageDef {
     std::string transmitter;
     std::vector<Signal> signals;
     int multiplexor = -1;  // index into signals, -1 when the message is not multiplexed
+    const Signal* signal(std::string_view name) const;
 };
 
 struct SignalMap {
     std::vector<MessageDef> messages;
     const MessageDef* find(std::uint32_t id, bool extended) const;
     MessageDef* find(std::uint32_t id, bool extended);
+    const MessageDef* find(std::string_view name) const;
 };
 
 // The highest byte a signal touches + 1, i.e. the payload length it needs.
