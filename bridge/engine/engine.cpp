@@ -1,12 +1,12 @@
 #include "bridge/engine/engine.hpp"
 
+#include <sys/epoll.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-#include <sys/epoll.h>
-#include <sys/eventfd.h>
-#include <unistd.h>
 
 #include "bridge/config/toml_reader.hpp"
 #include "bridge/engine/can_port.hpp"
@@ -40,8 +40,7 @@ std::string ModelSet::known_outputs() const {
     return out;
 }
 
-Engine::Engine(const config::BridgeConfig& config, RunOptions options)
-    : config_(&config), options_(options) {
+Engine::Engine(const config::BridgeConfig& config, RunOptions options) : config_(&config), options_(options) {
     speed_ = options.speed > 0 ? options.speed : config.bench.speed;
     duration_s_ = options.duration_s >= 0 ? options.duration_s : config.bench.duration_s;
     model_dt_s_ = 1.0 / config.bench.model_rate_hz;
@@ -69,10 +68,11 @@ Engine::Engine(const config::BridgeConfig& config, RunOptions options)
             if (intervals.wall_clock) intervals.min_s *= speed_, intervals.max_s *= speed_;
             if (port.emulated()) {
                 if (!refs_->link(i).model)
-                    throw ConfigError(p.file, p.line, "parameter '" + p.name + "' is on an emulated bus: it needs a model");
+                    throw ConfigError(p.file, p.line,
+                                      "parameter '" + p.name + "' is on an emulated bus: it needs a model");
                 const double period = intervals.emulate_every_tick ? 0.0
-                                      : intervals.max_s > 0    ? 0.5 * (intervals.min_s + intervals.max_s)
-                                                               : 0.05;
+                                      : intervals.max_s > 0        ? 0.5 * (intervals.min_s + intervals.max_s)
+                                                                   : 0.05;
                 emulated_.push_back({i, &port, period, period * static_cast<double>(i % 7) / 7.0});
             }
         }
@@ -81,7 +81,8 @@ Engine::Engine(const config::BridgeConfig& config, RunOptions options)
             port.bind_output(i, p, b);
             publishers_[i].push_back(&port);
         }
-        channels_.emplace_back(p, intervals.min_s, intervals.max_s, config.bench.latency_allowance_ms * 1e-3 * speed_);
+        channels_.emplace_back(p, intervals.min_s, intervals.max_s,
+                               config.bench.latency_allowance_ms * 1e-3 * speed_);
     }
     for (auto& port : ports_) port->start();
     post_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
@@ -105,7 +106,9 @@ void Engine::open_ports(const RunOptions& options) {
                 ports_.push_back(std::move(port));
                 break;
             }
-            case config::BusKind::can: ports_.push_back(std::make_unique<CanPort>(bus, index, open_devices)); break;
+            case config::BusKind::can:
+                ports_.push_back(std::make_unique<CanPort>(bus, index, open_devices));
+                break;
             case config::BusKind::modbus_client:
                 ports_.push_back(std::make_unique<ModbusClientPort>(bus, index, open_devices));
                 break;
@@ -146,14 +149,12 @@ double Engine::clock_s() const {
 }
 
 void Engine::on_measurement(std::size_t parameter, const Measurement& m) {
-    const Decision d = channels_[parameter].on_measurement(m, refs_->at(parameter, m.t_s), events_, parameter);
+    const Decision d =
+        channels_[parameter].on_measurement(m, refs_->at(parameter, m.t_s), events_, parameter);
     refs_->observe(parameter, m, channels_[parameter]);
     publish(parameter, d);
     if (observers_.empty()) return;
-    const Channel& c = channels_[parameter];
-    const auto& v = c.validator();
-    const SampleRecord r{parameter,     m.t_s,         realtime_ns(), m.raw,       m.value,     c.last_expected(),
-                         c.last_sigma(), v.residual(), v.ratio(),     v.health(), v.reasons(), d};
+    const SampleRecord r = measured_sample(channels_[parameter], parameter, m, realtime_ns(), d);
     for (auto* o : observers_) o->on_sample(r);
     report_events();
 }
@@ -163,7 +164,9 @@ void Engine::report_events() {
         for (auto* o : observers_) o->on_health(events_[events_reported_]);
 }
 
-void Engine::on_event(std::string_view name) { campaign_->notify_event(name, clock_s()); }
+void Engine::on_event(std::string_view name) {
+    campaign_->notify_event(name, clock_s());
+}
 
 void Engine::on_frame(const FrameRecord& f) {
     for (auto* o : observers_) o->on_frame(f);
@@ -212,8 +215,8 @@ void Engine::emulate_sensors() {
 
 void Engine::model_tick(std::uint64_t expirations) {
     if (expirations > 1) late_ticks_ += expirations - 1;
-    // Simulated time waits for the emulated words still in the ptys (a kernel worker moves them, and it can lag
-    // on a loaded machine): otherwise their streams would look stale. Bounded: after 200 ms it goes on.
+    // Simulated time waits for the emulated words still in the ptys (a kernel worker moves them, and it can
+    // lag on a loaded machine): otherwise their streams would look stale. Bounded: after 200 ms it goes on.
     if (emulated_words_in_flight() && monotonic_ns() - tick_ns_ < 200'000'000) {
         ++held_ticks_;
         return;
@@ -224,8 +227,14 @@ void Engine::model_tick(std::uint64_t expirations) {
     now_s_ = refs_->t_s();
     tick_ns_ = monotonic_ns();
     emulate_sensors();
-    for (std::size_t i = 0; i < channels_.size(); ++i)
-        if (auto d = channels_[i].on_tick(now_s_, refs_->at(i, now_s_), events_, i)) publish(i, *d);
+    for (std::size_t i = 0; i < channels_.size(); ++i) {
+        const auto d = channels_[i].on_tick(now_s_, refs_->at(i, now_s_), events_, i);
+        if (!d) continue;
+        publish(i, *d);
+        if (observers_.empty()) continue;
+        const SampleRecord r = silent_sample(channels_[i], i, now_s_, realtime_ns(), *d);
+        for (auto* o : observers_) o->on_sample(r);
+    }
     report_faults();  // observers and GPIO outputs follow the fault edges
     if (!observers_.empty()) report_events();
     if (duration_s_ > 0 && now_s_ >= duration_s_) loop_.stop();

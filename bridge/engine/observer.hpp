@@ -4,6 +4,7 @@
 // copy into a preallocated queue and do their I/O elsewhere (never block, count what they drop).
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string_view>
 
 #include "bridge/engine/channel.hpp"
@@ -12,11 +13,11 @@
 namespace hilgate::engine {
 
 struct SampleRecord {
-    std::size_t parameter;       // index into BridgeConfig::parameters
-    double t_capture_s;          // simulation / run time of capture
-    std::int64_t t_publish_ns;   // CLOCK_REALTIME when the decision was republished (UTC for records)
-    std::uint32_t raw;           // the bus word / register value as received
-    double measured;             // SI
+    std::size_t parameter;      // index into BridgeConfig::parameters
+    double t_capture_s;         // simulation / run time of capture
+    std::int64_t t_publish_ns;  // CLOCK_REALTIME when the decision was republished (UTC for records)
+    std::uint32_t raw;          // the bus word / register value as received
+    double measured;            // SI
     double expected;
     double sigma;
     double residual;
@@ -24,10 +25,31 @@ struct SampleRecord {
     validate::Health health;
     std::uint16_t reasons;
     Decision decision;
+    // No measurement: what went out on the model tick while the source was silent (a held value flagged
+    // NCD, or a substitute); raw is 0 and measured, residual and ratio are NaN.
+    bool silent = false;
 };
 
+// The record of a measurement as channel `c` (parameter `i`) just decided it.
+inline SampleRecord measured_sample(const Channel& c, std::size_t i, const Measurement& m,
+                                    std::int64_t t_publish_ns, const Decision& d) {
+    const auto& v = c.validator();
+    return {
+        i,         m.t_s,      t_publish_ns, m.raw, m.value, c.last_expected(), c.last_sigma(), v.residual(),
+        v.ratio(), v.health(), v.reasons(),  d,     false};
+}
+
+// The record of what channel `c` sent on the tick at `t_s` with no measurement (Channel::on_tick).
+inline SampleRecord silent_sample(const Channel& c, std::size_t i, double t_s, std::int64_t t_publish_ns,
+                                  const Decision& d) {
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    const auto& v = c.validator();
+    return {i,   t_s,        t_publish_ns, 0, nan, c.last_expected(), c.last_sigma(), nan,
+            nan, v.health(), v.reasons(),  d, true};
+}
+
 class RunObserver {
-public:
+  public:
     virtual ~RunObserver() = default;
     virtual void on_sample(const SampleRecord& s) = 0;
     virtual void on_health(const HealthEvent& e) = 0;

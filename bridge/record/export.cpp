@@ -142,8 +142,9 @@ std::size_t export_csv(Database& db, const std::string& dir, bool per_parameter)
     for (auto p = db.prepare("SELECT idx, name FROM parameters ORDER BY idx"); p.step();) {
         auto q = db.prepare(
             "SELECT t_capture_s, t_publish_ns, raw, measured, expected, sigma, residual, ratio, health, "
-            "reasons, published, publish_status, substituted FROM samples WHERE parameter = ? ORDER BY "
-            "rowid");
+            "reasons, published, publish_status, substituted" +
+            std::string(db.has_column("samples", "silent") ? ", silent" : "") +
+            " FROM samples WHERE parameter = ? ORDER BY rowid");
         q.bind(1, p.integer(0));
         auto out = open_out(dir + "/samples/" + file_name(p.text(1)) + ".csv");
         write_query(q, out);
@@ -206,7 +207,8 @@ std::size_t export_a429(Database& db, const std::string& path) {
     out << "# t_capture_s bus label sdi ssm word parameter (words in wire order: bit 0 is ARINC bit 1)\n";
     auto q = db.prepare(
         "SELECT s.t_capture_s, p.source_bus, s.raw, p.name FROM samples s JOIN parameters p "
-        "ON p.idx = s.parameter WHERE p.source_kind = 'a429' ORDER BY s.rowid");
+        "ON p.idx = s.parameter WHERE p.source_kind = 'a429' AND " +
+        std::string(measured_samples(db)) + " ORDER BY s.rowid");
     std::size_t words = 0;
     while (q.step()) {
         const auto w = static_cast<a429::Word>(q.integer(2));

@@ -13,7 +13,7 @@ namespace hilgate::record {
 
 namespace {
 
-constexpr int kSampleColumns = 14;
+constexpr int kSampleColumns = 15;
 constexpr std::size_t kSamplesPerInsert =
     32;  // one multi-row INSERT per 32 samples: a third of the per-row cost
 
@@ -38,6 +38,7 @@ void bind_sample(Statement& q, const engine::SampleRecord& s, std::size_t row) {
     q.bind(b + 10, static_cast<std::int64_t>(s.health)).bind(b + 11, static_cast<std::int64_t>(s.reasons));
     q.bind(b + 12, s.decision.value).bind(b + 13, static_cast<std::int64_t>(s.decision.status));
     q.bind(b + 14, static_cast<std::int64_t>(s.decision.substituted ? (s.decision.fused ? 2 : 1) : 0));
+    q.bind(b + 15, static_cast<std::int64_t>(s.silent));
 }
 
 // Samples in groups of kSamplesPerInsert through one statement, the rest one by one.

@@ -140,4 +140,10 @@ bool Database::has_table(std::string_view name) {
     return q.step();
 }
 
+bool Database::has_column(std::string_view table, std::string_view column) {
+    auto q = prepare("SELECT 1 FROM pragma_table_info(?) WHERE name = ?");
+    q.bind(1, table).bind(2, column);
+    return q.step();
+}
+
 }  // namespace hilgate::record

@@ -63,6 +63,7 @@ class Database {
     void exec(std::string_view sql);  // one or more statements, no results
     Statement prepare(std::string_view sql) { return Statement(db_, sql); }
     bool has_table(std::string_view name);
+    bool has_column(std::string_view table, std::string_view column);
     const std::string& path() const { return path_; }
     sqlite3* handle() { return db_; }
 
@@ -70,5 +71,11 @@ class Database {
     sqlite3* db_ = nullptr;
     std::string path_;
 };
+
+// The WHERE clause of the measured samples of a record: schema 3 also records what went out while a source
+// was silent (samples.silent = 1), which are no measurements to validate or plot.
+inline const char* measured_samples(Database& db) {
+    return db.has_column("samples", "silent") ? "silent = 0" : "1";
+}
 
 }  // namespace hilgate::record

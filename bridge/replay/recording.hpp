@@ -24,11 +24,13 @@ struct RecordingInfo {
 // Throws RecordError when `db` is not a hilgate record.
 RecordingInfo read_info(record::Database& db);
 
-// Calls f(const RecordedSample&) for every sample in arrival order; returns how many.
+// Calls f(const RecordedSample&) for every measured sample in arrival order; returns how many.
 template <typename F>
 std::uint64_t for_each_sample(record::Database& db, F&& f) {
     auto q = db.prepare(
-        "SELECT parameter, t_capture_s, measured, raw, t_publish_ns, health FROM samples ORDER BY rowid");
+        std::string(
+            "SELECT parameter, t_capture_s, measured, raw, t_publish_ns, health FROM samples WHERE ") +
+        record::measured_samples(db) + " ORDER BY rowid");
     std::uint64_t n = 0;
     while (q.step()) {
         // SQLite stores a NaN (a CAN NODATA / ERROR sample) as NULL, which column_double would read as 0.

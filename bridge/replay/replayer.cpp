@@ -32,7 +32,14 @@ void Replayer::step_to(double t_s) {
         // Accumulated like the engine's steps, so the step times (and the references) are bit-identical.
         refs_.step(refs_.t_s() + model_dt_s_);
         const double now = refs_.t_s();
-        for (std::size_t i = 0; i < channels_.size(); ++i) channels_[i].on_tick(now, refs_.at(i, now), events_, i);
+        for (std::size_t i = 0; i < channels_.size(); ++i) {
+            const auto d = channels_[i].on_tick(now, refs_.at(i, now), events_, i);
+            if (!d) continue;
+            // The publish time of a replayed tick is not the live one's; the recorded row's is not known
+            // here.
+            const engine::SampleRecord r = engine::silent_sample(channels_[i], i, now, 0, *d);
+            for (auto* o : observers_) o->on_sample(r);
+        }
         for (std::size_t w = 0; w < windows_.size(); ++w) {
             const bool active = now >= windows_[w].start_s && now < windows_[w].end_s;
             if (active == fault_active_[w]) continue;
@@ -56,14 +63,14 @@ void Replayer::feed(const RecordedSample& s) {
     refs_.observe(i, m, c);
     ++samples_;
     if (observers_.empty()) return;
-    const auto& v = c.validator();
-    const engine::SampleRecord r{i,    m.t_s,       s.t_publish_ns, m.raw,       m.value, c.last_expected(),
-                                 c.last_sigma(), v.residual(), v.ratio(), v.health(), v.reasons(), d};
+    const engine::SampleRecord r = engine::measured_sample(c, i, m, s.t_publish_ns, d);
     for (auto* o : observers_) o->on_sample(r);
     report_events();
 }
 
-void Replayer::finish(double end_s) { step_to(end_s); }
+void Replayer::finish(double end_s) {
+    step_to(end_s);
+}
 
 void Replayer::report_events() {
     for (; events_reported_ < events_.size(); ++events_reported_)

@@ -132,7 +132,10 @@ void stream_samples(Database& db, RunData& run, const ReportOptions& options) {
     const auto buckets = static_cast<std::size_t>(std::max(1, options.buckets));
     for (auto& p : run.parameters) p.buckets.assign(buckets, Bucket{});
     const double span = run.t1_s - run.t0_s;
-    auto q = db.prepare("SELECT parameter, t_capture_s, measured, expected, sigma, residual FROM samples");
+    auto q = db.prepare(
+        std::string(
+            "SELECT parameter, t_capture_s, measured, expected, sigma, residual FROM samples WHERE ") +
+        record::measured_samples(db));
     while (q.step()) {
         const auto i = static_cast<std::size_t>(q.integer(0));
         if (i >= run.parameters.size()) continue;

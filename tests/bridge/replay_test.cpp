@@ -75,6 +75,63 @@ TEST_CASE("replay: the recorded configuration reproduces the live run's transiti
     CHECK(replayed.summary.passed());
 }
 
+TEST_CASE(
+    "record and replay: what went out while a source was silent is a row of its own, not a measurement") {
+    record::test::TempDir dir;
+    const auto config = record::test::two_parameter_config(dir.path, "speed = 20\nduration_s = 30\n", R"(
+[[fault]]
+target = "baro.altitude_m"
+type = "dropout"
+start_s = 10
+end_s = 20
+)");
+    const std::string path = dir.path + "/run.db";
+    record_run(config, path);
+    sqlite3* db = nullptr;
+    REQUIRE(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK);
+    using record::test::query_int;
+    // The baro words stop for 10 s: the bridge keeps the system under test fed on the tick, flagged, and the
+    // record says so - no raw word, no measured value, never sent as normal data.
+    const auto silent = query_int(db, "SELECT count(*) FROM samples WHERE silent = 1");
+    CHECK(silent > 20);
+    CHECK(query_int(db, "SELECT count(*) FROM samples WHERE silent = 1 AND parameter <> 1") == 0);
+    CHECK(
+        query_int(
+            db, "SELECT count(*) FROM samples WHERE silent = 1 AND (t_capture_s < 10 OR t_capture_s > 21)") ==
+        0);
+    CHECK(query_int(db,
+                    "SELECT count(*) FROM samples WHERE silent = 1 AND (measured IS NOT NULL OR raw <> 0)") ==
+          0);
+    CHECK(
+        query_int(
+            db, "SELECT count(*) FROM samples WHERE silent = 1 AND publish_status = 0 AND substituted = 0") ==
+        0);
+    CHECK(query_int(
+              db,
+              "SELECT count(*) FROM samples WHERE silent = 0 AND parameter = 1 AND t_capture_s > 10.2 AND "
+              "t_capture_s < 20") == 0);
+    const auto measured = query_int(db, "SELECT count(*) FROM samples WHERE silent = 0");
+    sqlite3_close(db);
+
+    // Replay feeds only the measurements, and its own ticks send (and record) the same silent values.
+    const std::string again = dir.path + "/again.db";
+    {
+        record::Database rdb(path, record::Database::Mode::read_only);
+        const auto info = replay::read_info(rdb);
+        replay::Replayer r(config, info.windows);
+        auto rec = record::SqliteRecorder::open(again, config);
+        r.add_observer(rec.get());
+        CHECK(replay::for_each_sample(rdb, [&](const replay::RecordedSample& s) { r.feed(s); }) ==
+              static_cast<std::uint64_t>(measured));
+        r.finish(info.end_s);
+        rec->finish(record::RunTotals{}, r.summary());
+    }
+    REQUIRE(sqlite3_open_v2(again.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK);
+    CHECK(query_int(db, "SELECT count(*) FROM samples WHERE silent = 0") == measured);
+    CHECK(query_int(db, "SELECT count(*) FROM samples WHERE silent = 1") == silent);
+    sqlite3_close(db);
+}
+
 TEST_CASE("replay: a gate wider than the bias over sigma leaves the fault undetected") {
     record::test::TempDir dir;
     const auto config = record::test::two_parameter_config(dir.path, "speed = 20\nduration_s = 40\n", kBias);
