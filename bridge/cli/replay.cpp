@@ -35,7 +35,9 @@ struct ReplayArgs {
 
 config::BridgeConfig config_for(const ReplayArgs& args, const replay::RecordingInfo& info) {
     if (!args.onto.empty()) return config::load_bridge_config(args.onto);
-    const std::string source = "<config recorded in " + args.input + ">";
+    // Named as the run named it, so relative paths in it (DBC files, CSV flights) resolve as they did live.
+    const std::string source =
+        info.config_path.empty() ? "<config recorded in " + args.input + ">" : info.config_path;
     return config::parse_bridge_config(toml::parse(info.config_text, std::string_view(source)), source);
 }
 
@@ -69,14 +71,16 @@ int replay_record(const ReplayArgs& args) {
         replayer.add_observer(recorder.get());
     }
     std::cerr << "hilgate replay: " << info.samples << " samples of bench '" << info.bench << "' ("
-              << info.end_s << " s) against " << (args.onto.empty() ? "the recorded configuration" : args.onto)
+              << info.end_s << " s) against "
+              << (args.onto.empty() ? "the recorded configuration" : args.onto)
               << (args.speed > 0 ? "" : ", as fast as possible") << '\n';
     std::uint64_t changed = 0;
     const auto start = Clock::now();
     replay::for_each_sample(in, [&](const replay::RecordedSample& s) {
         if (args.speed > 0)
-            std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
-                                                      std::chrono::duration<double>(s.t_capture_s / args.speed)));
+            std::this_thread::sleep_until(start +
+                                          std::chrono::duration_cast<Clock::duration>(
+                                              std::chrono::duration<double>(s.t_capture_s / args.speed)));
         replayer.feed(s);
         if (s.parameter < replayer.channels().size() &&
             static_cast<std::uint8_t>(replayer.channels()[s.parameter].validator().health()) != s.health)
@@ -92,7 +96,9 @@ int replay_record(const ReplayArgs& args) {
     if (recorder) {
         recorder->finish(totals_of(replayer), summary);
         record::Database db(out, record::Database::Mode::create);
-        db.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES('replay_of', ?)").bind(1, args.input).exec();
+        db.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES('replay_of', ?)")
+            .bind(1, args.input)
+            .exec();
         const auto base = report::write_report_beside(out);
         std::cout << "Record: " << out << "\nReport: " << base << ".html, " << base << ".json\n";
     }
@@ -112,8 +118,9 @@ int replay_log(const ReplayArgs& args) {
         const std::string iface = b.extra["interface"].value_or(b.name);
         auto bus = can::SocketCanBus::open(iface);
         if (!bus)
-            throw config::ConfigError(b.file, b.line, "bus '" + b.name + "': cannot open CAN interface '" + iface +
-                                                          "': " + std::string(can::to_string(bus.error().code)));
+            throw config::ConfigError(b.file, b.line,
+                                      "bus '" + b.name + "': cannot open CAN interface '" + iface +
+                                          "': " + std::string(can::to_string(bus.error().code)));
         routes.push_back({iface, bus->get()});
         buses.push_back(std::move(*bus));
     }
@@ -121,12 +128,14 @@ int replay_log(const ReplayArgs& args) {
     if (routes.size() == 1) routes[0].log_interface.clear();  // one bus takes every interface of the log
     const auto start = Clock::now();
     replay::CanLogPlayer player(routes, [&](double s) {
-        std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)));
+        std::this_thread::sleep_until(
+            start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)));
     });
     const auto c = player.play(log, args.speed);
     std::cout << "Replayed " << c.frames_sent << " frames of " << c.lines << " lines onto " << routes.size()
               << " bus(es) in " << std::chrono::duration<double>(Clock::now() - start).count() << " s; "
-              << c.send_errors << " send errors, " << c.unrouted << " unrouted, " << c.bad_lines << " bad lines";
+              << c.send_errors << " send errors, " << c.unrouted << " unrouted, " << c.bad_lines
+              << " bad lines";
     if (c.first_bad_line) std::cout << " (first at line " << c.first_bad_line << ")";
     std::cout << '\n';
     return c.send_errors || c.bad_lines ? 1 : 0;
@@ -139,7 +148,8 @@ int run_replay(int argc, char** argv) {
     ReplayArgs args;
     bool fast = false;
     app.add_option("INPUT", args.input, "RUN.db (a hilgate record) or FILE.log (a candump log)")->required();
-    auto* speed = app.add_option("--speed", args.speed, "recorded seconds per wall second")->check(CLI::PositiveNumber);
+    auto* speed =
+        app.add_option("--speed", args.speed, "recorded seconds per wall second")->check(CLI::PositiveNumber);
     app.add_flag("--as-fast-as-possible", fast, "no pacing")->excludes(speed);
     app.add_option("--onto", args.onto, "the configuration to validate against / the buses to play onto");
     app.add_option("--out", args.out, "RUN.db: the new record (default INPUT-replay.db beside INPUT)");
@@ -171,8 +181,11 @@ DESCRIPTION
   and the summary on stdout with the number of samples whose health differs from the recording. With the
   recorded configuration the replay reproduces the run's decisions. Default pacing: as fast as possible;
   --speed X paces the samples at X recorded seconds per wall second.
-  ARINC-429 sources get their SSM, parity and resolution from the raw word and the label database; other
-  sources replay their values with status valid and no quantisation term.
+  ARINC-429 sources get their SSM, parity and resolution from the raw word and the label database; CAN
+  (CANaerospace or DBC signals) and Modbus sources the resolution and intervals of their binding, and CAN
+  NODATA / ERROR their status. Relative paths in the recorded configuration (DBC files, CSV flights)
+  resolve against the directory of the configuration the run was started with. Values sent while a
+  source was silent (samples.silent) are not measurements: replay's own ticks send them again.
 
   FILE.log: a can-utils log (candump -l, hilgate export --candump, other tools) is sent onto the kind = "can"
   buses of CONFIG (SocketCAN, the bus's interface key) with the log's timing (default --speed 1). A log

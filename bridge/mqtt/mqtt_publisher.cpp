@@ -2,7 +2,6 @@
 
 #include <mosquitto.h>
 
-
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -12,7 +11,6 @@
 #include <stdexcept>
 
 #include "bridge/config/config_error.hpp"
-#include "bridge/record/sqlite_recorder.hpp"
 
 namespace hilgate::mqtt {
 
@@ -54,7 +52,7 @@ MqttPublisher::MqttPublisher(const config::BridgeConfig& bridge, CommandHandler 
       health_(bridge.parameters.size()) {
     for (const auto& p : bridge.parameters) {
         names_.push_back(p.name);
-        units_.push_back(record::parameter_unit(bridge, p.model));
+        units_.push_back(p.unit);
     }
     for (std::size_t i = 0; i < health_.size(); ++i)
         health_[i] = {i, {0, validate::Health::ok, validate::Health::ok, 0}};

@@ -10,7 +10,6 @@
 #include "bridge/engine/event_loop.hpp"
 #include "bridge/record/schema.hpp"
 #include "bridge/record/sqlite_db.hpp"
-#include "models/sensors/sensor_model.hpp"
 
 namespace hilgate::record {
 
@@ -23,26 +22,6 @@ void copy_name(char (&dst)[96], std::string_view src) {
 }
 
 }  // namespace
-
-std::string parameter_unit(const config::BridgeConfig& config, const std::string& model) {
-    const auto dot = model.find('.');
-    if (dot == std::string::npos) return "";
-    const auto* sensors = config.document["sensor"].as_array();
-    if (!sensors) return "";
-    for (const auto& node : *sensors) {
-        const auto* t = node.as_table();
-        if (!t || (*t)["name"].value_or(std::string()) != model.substr(0, dot)) continue;
-        try {
-            const auto m = models::make_sensor((*t)["type"].value_or(std::string()), {}, 0);
-            for (const auto& o : m->outputs())
-                if (o.name == model.substr(dot + 1)) return o.unit;
-        } catch (const std::exception&) {
-            return "";  // a type that needs parameters to build: the unit stays unknown, the record is still
-                        // whole
-        }
-    }
-    return "";
-}
 
 namespace {
 
@@ -80,7 +59,7 @@ void write_start(Database& db, const config::BridgeConfig& config) {
                 if (label.empty()) label = spec_text(p.source->spec, key);
         }
         param.bind(1, static_cast<std::int64_t>(i)).bind(2, p.name).bind(3, p.model);
-        param.bind(4, p.model.substr(0, p.model.find('.'))).bind(5, parameter_unit(config, p.model));
+        param.bind(4, p.model.substr(0, p.model.find('.'))).bind(5, p.unit);
         param.bind(6, static_cast<std::int64_t>(p.circular)).bind(7, bus).bind(8, kind).bind(9, label);
         param.bind(10, p.validation.gate_sigma)
             .bind(11, p.validation.confirm_s)
@@ -152,8 +131,7 @@ void SqliteRecorder::on_sample(const engine::SampleRecord& s) {
     queued_.fetch_add(1, std::memory_order_relaxed);
     const std::size_t fill = samples_.size();
     if (fill > max_fill_.load(std::memory_order_relaxed)) max_fill_.store(fill, std::memory_order_relaxed);
-    if (fill == options_.batch_rows)
-        kick();  // a full batch is waiting: no need to sit out the interval
+    if (fill == options_.batch_rows) kick();  // a full batch is waiting: no need to sit out the interval
 }
 
 void SqliteRecorder::on_health(const engine::HealthEvent& e) {

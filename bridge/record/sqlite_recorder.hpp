@@ -68,8 +68,6 @@ RunTotals totals_of(const engine::Engine& e);
 // Every parameter's validation and substitution counters (a live run and a replay report the same set).
 void add_parameter_counters(RunTotals& t, const std::vector<engine::Channel>& channels);
 
-// The unit of "<sensor>.<output>", from a default-built model of that sensor's type ("" when unknown).
-std::string parameter_unit(const config::BridgeConfig& config, const std::string& model);
 
 class SqliteRecorder final : public engine::RunObserver {
   public:

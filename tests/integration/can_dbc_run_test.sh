@@ -38,8 +38,8 @@ assert set(got) == {"baro_altitude", "computed_airspeed"}, got
 assert all(n > 500 and ok == n for n, ok in got.values()), got
 assert got["baro_altitude"][0] == got["computed_airspeed"][0], got
 PY
-# --onto the same file: the recorded configuration text has no directory to find the DBC in
-"$h" replay "$dir/run.db" --onto "$dir/bench.toml" --out "$dir/replay.db" >"$dir/replay.out" 2>&1 || fail "replay exited $?"
+# The recorded configuration, with no --onto: its relative dbc path resolves as it did live.
+"$h" replay "$dir/run.db" --out "$dir/replay.db" >"$dir/replay.out" 2>&1 || fail "replay exited $?"
 grep -q "health differs from the record on 0 samples" "$dir/replay.out" || fail "replay differs from the live run"
 python3 - "$dir/run.db" "$dir/replay.db" <<'PY' || fail "replay sigma"
 import sqlite3, sys
