@@ -14,8 +14,9 @@ namespace hilgate::record {
 namespace {
 
 constexpr int kSampleColumns = 15;
-constexpr std::size_t kSamplesPerInsert =
-    32;  // one multi-row INSERT per 32 samples: a third of the per-row cost
+// Samples go 32 to one multi-row INSERT: one statement step per 32 rows (with the packed frames and SQLite's
+// mutexes off, the writer's CPU per row fell from 0.85 to 0.36 us in bench_record).
+constexpr std::size_t kSamplesPerInsert = 32;
 
 std::string sample_insert_sql(std::size_t rows) {
     std::string row = "(?";
