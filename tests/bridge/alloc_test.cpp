@@ -1,8 +1,9 @@
 // No heap allocation on the steady-state frame path: global operator new/delete are replaced by counting
 // versions (in this binary only; they count nothing unless the calling thread is marked), an Engine runs on
 // its own marked thread over two ptys, and after a warm-up every ARINC-429 word in -> republished word out,
-// with the model ticks in between, must leave the count unchanged. On failure the first call stacks are
-// printed (resolve them with `addr2line -f -C -i -e test_bridge OFFSET`).
+// with the model ticks in between, must leave the count unchanged; likewise a DBC-bound CAN frame in ->
+// its signals encoded into a DBC message out, on the in-process loopback. On failure the first call stacks
+// are printed (resolve them with `addr2line -f -C -i -e test_bridge OFFSET`).
 #include <doctest/doctest.h>
 #include <execinfo.h>
 #include <fcntl.h>
@@ -16,15 +17,19 @@
 #include <atomic>
 #include <csignal>
 #include <cstdlib>
+#include <fstream>
 #include <new>
 #include <string>
 #include <thread>
+#include <tuple>
 
 #include "bridge/config/bridge_config.hpp"
 #include "bridge/engine/engine.hpp"
 #include "drivers/arinc429/codec.hpp"
 #include "drivers/arinc429/framer_cobs.hpp"
 #include "drivers/arinc429/label_db.hpp"
+#include "drivers/can/loopback.hpp"
+#include "tests/bridge/record_fixture.hpp"
 
 namespace {
 
@@ -201,9 +206,9 @@ struct Counted {
     std::uint64_t allocations = 0, frees = 0, frames = 0;
 };
 
-Counted count_steady_state(bool with_observer) {
-    Pty in, out;
-    const auto config = bench_config(in, out);
+// Runs the engine on its own counted thread; ping(i) sends frame i and waits for what it republishes.
+template <class Ping>
+Counted count_steady_state(const config::BridgeConfig& config, bool with_observer, Ping ping) {
     engine::RunOptions options;
     options.live_status = false;
     engine::Engine e(config, options);
@@ -216,11 +221,11 @@ Counted count_steady_state(bool with_observer) {
     constexpr unsigned kWarmup = 500, kFrames = 4000;
     Counted c;
     bool ok = true;
-    for (unsigned i = 0; ok && i < kWarmup; ++i) ok = ping(in, out, i);
+    for (unsigned i = 0; ok && i < kWarmup; ++i) ok = ping(i);
     const std::uint64_t a0 = g_allocations.load(), f0 = g_frees.load();
     g_traced = 0;
     g_tracing = true;
-    for (unsigned i = kWarmup; ok && i < kWarmup + kFrames; ++i, ++c.frames) ok = ping(in, out, i);
+    for (unsigned i = kWarmup; ok && i < kWarmup + kFrames; ++i, ++c.frames) ok = ping(i);
     c.allocations = g_allocations.load() - a0;
     c.frees = g_frees.load() - f0;
     g_tracing = false;
@@ -229,6 +234,71 @@ Counted count_steady_state(bool with_observer) {
     CHECK(ok);
     if (with_observer) CHECK(observer.samples >= kWarmup + kFrames);
     return c;
+}
+
+Counted count_a429_steady_state(bool with_observer) {
+    Pty in, out;
+    return count_steady_state(bench_config(in, out), with_observer,
+                              [&](unsigned i) { return ping(in, out, i); });
+}
+
+// AIR_DATA in (intel BaroAlt 0.5 ft - 1000, motorola Cas 0.1 kt), both signals republished in AIR_DATA_OUT.
+constexpr const char* kAirDataDbc = R"(VERSION ""
+
+BU_: ADC SUT
+
+BO_ 291 AIR_DATA: 8 ADC
+ SG_ BaroAlt : 0|16@1+ (0.5,-1000) [-1000|31767.5] "ft" SUT
+ SG_ Cas : 39|12@0+ (0.1,0) [0|409.5] "kt" SUT
+
+BO_ 292 AIR_DATA_OUT: 8 SUT
+ SG_ BaroAlt : 0|16@1+ (0.5,-1000) [-1000|31767.5] "ft" ADC
+ SG_ Cas : 39|12@0+ (0.1,0) [0|409.5] "kt" ADC
+)";
+
+// Two DBC buses on the loopback (interfaces no kernel has, so the fallback is taken where SocketCAN exists).
+config::BridgeConfig can_dbc_config(const std::string& dbc_path) {
+    std::string text = "[bench]\nname = \"alloc-can\"\nspeed = 1\nduration_s = 600\nmodel_rate_hz = 100\n";
+    for (const auto* name : {"in", "out"})
+        text += "[[bus]]\nname = \"" + std::string(name) + "\"\nkind = \"can\"\ninterface = \"hg-alloc-dbc-" +
+                name + "\"\nfallback = \"loopback\"\ndbc = \"" + dbc_path + "\"\n";
+    text +=
+        "[[sensor]]\nname = \"adc\"\ntype = \"air_data\"\n[[sensor]]\nname = \"baro\"\ntype = "
+        "\"baro_altimeter\"\n";
+    // remove_bias = false: the decisions are the measurements, so ping_dbc can compare the bytes
+    for (const auto& [name, model, signal] : {std::tuple{"baro_altitude", "baro.altitude_m", "BaroAlt"},
+                                              {"computed_airspeed", "adc.cas_mps", "Cas"}})
+        text += "[[parameter]]\nname = \"" + std::string(name) + "\"\nmodel = \"" + model +
+                "\"\ngate_sigma = 1e12\nremove_bias = false\n"
+                "source = { bus = \"in\", message = \"AIR_DATA\", signal = \"" +
+                signal + "\" }\n" + "publish = { bus = \"out\", message = \"AIR_DATA_OUT\", signal = \"" +
+                signal + "\" }\n";
+    return config::parse_bridge_config(toml::parse(text, std::string_view("alloc-can.toml")),
+                                       "alloc-can.toml");
+}
+
+// One AIR_DATA frame in (both signals vary), waits for the two AIR_DATA_OUT frames its decisions make: the
+// second carries both signals, so its payload is the frame that came in (every value passes, uncorrected).
+bool ping_dbc(can::CanBus& adc, can::CanBus& sut, unsigned i) {
+    can::CanFrame f;
+    f.id = 291;
+    f.len = 8;
+    const unsigned alt = 12000 + i % 500, cas = 2500 + i % 300;  // 5000 ft and 250 kt, stepping by one count
+    f.data[0] = static_cast<std::uint8_t>(alt), f.data[1] = static_cast<std::uint8_t>(alt >> 8);
+    f.data[4] = static_cast<std::uint8_t>(cas >> 4), f.data[5] = static_cast<std::uint8_t>((cas & 0xF) << 4);
+    if (!adc.send(f)) return false;
+    for (int got = 0; got < 2;) {
+        pollfd p{sut.fd(), POLLIN, 0};
+        if (poll(&p, 1, 5000) != 1) return false;
+        for (can::CanFrame out; got < 2;) {
+            auto r = sut.receive(out);
+            if (!r) return false;
+            if (!*r) break;
+            if (out.id != 292 || out.len != 8) return false;
+            if (++got == 2 && out.data != f.data) return false;
+        }
+    }
+    return true;
 }
 
 void print_traces() {
@@ -242,7 +312,7 @@ void print_traces() {
 }  // namespace
 
 TEST_CASE("engine frame path: no heap allocation per word in steady state, no observer") {
-    const Counted c = count_steady_state(false);
+    const Counted c = count_a429_steady_state(false);
     INFO(c.frames << " words in and out; " << c.allocations << " allocations, " << c.frees << " frees");
     if (c.allocations) print_traces();
     CHECK(c.frames == 4000);
@@ -252,8 +322,26 @@ TEST_CASE("engine frame path: no heap allocation per word in steady state, no ob
 
 TEST_CASE(
     "engine frame path: no heap allocation per word in steady state, with an observer (as the recorder)") {
-    const Counted c = count_steady_state(true);
+    const Counted c = count_a429_steady_state(true);
     INFO(c.frames << " words in and out; " << c.allocations << " allocations, " << c.frees << " frees");
+    if (c.allocations) print_traces();
+    CHECK(c.frames == 4000);
+    CHECK(c.allocations == 0);
+    CHECK(c.frees == 0);
+}
+
+TEST_CASE("engine frame path: no heap allocation per DBC-bound CAN frame in and DBC message out") {
+    const record::test::TempDir dir;
+    const std::string dbc = dir.path + "/air_data.dbc";
+    std::ofstream(dbc) << kAirDataDbc;
+    auto adc = can::LoopbackBus::open("hilgate:hg-alloc-dbc-in");
+    auto sut = can::LoopbackBus::open("hilgate:hg-alloc-dbc-out");
+    REQUIRE(adc);
+    REQUIRE(sut);
+    const Counted c =
+        count_steady_state(can_dbc_config(dbc), true, [&](unsigned i) { return ping_dbc(**adc, **sut, i); });
+    INFO(c.frames << " frames in, twice as many out; " << c.allocations << " allocations, " << c.frees
+                  << " frees");
     if (c.allocations) print_traces();
     CHECK(c.frames == 4000);
     CHECK(c.allocations == 0);
