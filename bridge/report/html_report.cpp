@@ -161,10 +161,14 @@ std::string parameter_section(const RunData& run, const ParameterData& p) {
     std::string s = fmt::format(R"(<section class="parameter" id="p-{}"><h3>{} {}</h3>)", p.info.idx,
                                 escape(p.info.name), badge(p.passed));
     s += fmt::format(
-        "<p>reference {} &middot; unit {} &middot; source {} {} {} &middot; {} samples &middot; {} health "
+        "<p>reference {} &middot; unit {} &middot; source {} {} {} &middot; {} samples{} &middot; {} health "
         "transitions</p>\n",
         escape(p.info.model), escape(p.info.unit.empty() ? "-" : p.info.unit), escape(p.info.source_kind),
-        escape(p.info.source_bus), escape(p.info.source_label), p.stats.samples, p.transitions.size());
+        escape(p.info.source_bus), escape(p.info.source_label), p.stats.samples,
+        p.sent_while_silent
+            ? fmt::format(" &middot; {} values sent while the source was silent", p.sent_while_silent)
+            : "",
+        p.transitions.size());
     s += value_plot(run, p) + residual_plot(run, p) + health_strip(run, p);
     return s + "</section>\n";
 }

@@ -21,6 +21,7 @@ nlohmann::json parameter_json(const ParameterData& p) {
             {"budget_samples", s.counted},
             {"samples_in_faults", s.in_faults},
             {"samples_without_reference", s.no_reference},
+            {"sent_while_silent", p.sent_while_silent},
             {"within_k_sigma", s.fraction(s.within_k)},
             {"within_1_sigma", s.fraction(s.within_1)},
             {"within_2_sigma", s.fraction(s.within_2)},

@@ -185,6 +185,12 @@ RunData load_run(Database& db, const ReportOptions& options) {
     run.t1_s = std::max(
         {range.is_null(1) ? 0.0 : range.real(1), std::stod(run.meta_or("end_s", "0")), run.t0_s + 1});
     stream_samples(db, run, options);
+    if (db.has_column("samples", "silent"))
+        for (auto q =
+                 db.prepare("SELECT parameter, count(*) FROM samples WHERE silent = 1 GROUP BY parameter");
+             q.step();)
+            if (const auto i = static_cast<std::size_t>(q.integer(0)); i < run.parameters.size())
+                run.parameters[i].sent_while_silent = static_cast<std::uint64_t>(q.integer(1));
     for (auto& p : run.parameters) judge(p, options);
     return run;
 }

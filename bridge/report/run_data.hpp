@@ -65,6 +65,7 @@ struct ParameterData {
     ParameterInfo info;
     std::vector<Bucket> buckets;
     BudgetStats stats;
+    std::uint64_t sent_while_silent = 0;  // values sent on the tick with no measurement (samples.silent)
     std::vector<Transition> transitions;
     bool passed = false;
     std::string verdict_reason;  // why it failed, "" when it passed

@@ -2,6 +2,7 @@
 // distribution is known by construction, fault outcomes, the HTML's content and size, the JSON summary.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -35,6 +36,17 @@ std::string make_record(const std::string& dir, int samples_per_parameter, bool 
             s.sigma = sigma;
             s.residual = z * sigma;
             s.measured = s.expected + s.residual;
+            rec->on_sample(s);
+        }
+        // Parameter 1 silent from 50 s to 52.5 s: what went out on the tick, no measurement.
+        if (t >= 50 && t < 52.5) {
+            engine::SampleRecord s{};
+            s.parameter = 1;
+            s.t_capture_s = t + 0.05;
+            s.measured = s.residual = s.ratio = std::nan("");
+            s.expected = 1000 + 10 * t;
+            s.sigma = sigma;
+            s.silent = true;
             rec->on_sample(s);
         }
     }
@@ -74,8 +86,11 @@ TEST_CASE("report: error budget from residuals of known distribution, fault samp
     // Parameter 1: the fault from 40 s to its recovery at 63 s plus 10 s grace is out: t in [40, 73] at 0.1
     // s.
     const auto& b = run.parameters[1].stats;
+    CHECK(b.samples == 1000);  // the 25 values sent while silent are no samples of the budget
     CHECK(b.in_faults == 331);
     CHECK(b.counted == 1000 - 331);
+    CHECK(run.parameters[1].sent_while_silent == 25);
+    CHECK(run.parameters[0].sent_while_silent == 0);
     CHECK(b.nrms() == doctest::Approx(0.5));
     CHECK(run.parameters[1].passed);
     REQUIRE(run.parameters[1].transitions.size() == 2);

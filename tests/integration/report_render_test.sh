@@ -22,8 +22,10 @@ db = sqlite3.connect(f"file:{work}/run.db?mode=ro", uri=True)
 names = [r[0] for r in db.execute("SELECT name FROM parameters ORDER BY idx")]
 assert [p["name"] for p in j["parameters"]] == names, j["parameters"]
 for i, p in enumerate(j["parameters"]):
-    n = db.execute("SELECT count(*) FROM samples WHERE parameter = ?", (i,)).fetchone()[0]
+    n = db.execute("SELECT count(*) FROM samples WHERE parameter = ? AND silent = 0", (i,)).fetchone()[0]
     assert p["samples"] == n and n > 0, (p["name"], p["samples"], n)
+    silent = db.execute("SELECT count(*) FROM samples WHERE parameter = ? AND silent = 1", (i,)).fetchone()[0]
+    assert p["sent_while_silent"] == silent, (p["name"], p["sent_while_silent"], silent)
     assert p["budget_samples"] + p["samples_in_faults"] + p["samples_without_reference"] == n
 assert j["verdict"] == db.execute("SELECT value FROM meta WHERE key = 'verdict'").fetchone()[0]
 faults = [f for f in j["faults"] if f["parameter"] == "baro_altitude"]
