@@ -154,7 +154,7 @@ void Engine::on_measurement(std::size_t parameter, const Measurement& m) {
     refs_->observe(parameter, m, channels_[parameter]);
     publish(parameter, d);
     if (observers_.empty()) return;
-    const SampleRecord r = measured_sample(channels_[parameter], parameter, m, realtime_ns(), d);
+    const SampleRecord r = measured_sample(channels_[parameter], parameter, m, now_s_, realtime_ns(), d);
     for (auto* o : observers_) o->on_sample(r);
     report_events();
 }

@@ -28,15 +28,18 @@ struct SampleRecord {
     // No measurement: what went out on the model tick while the source was silent (a held value flagged
     // NCD, or a substitute); raw is 0 and measured, residual and ratio are NaN.
     bool silent = false;
+    // The model time (the last tick) when it was decided: a polled value can be captured before a tick and
+    // handed over after it. Replay steps to it, so its decisions are the live ones bit for bit.
+    double t_decided_s = 0;
 };
 
-// The record of a measurement as channel `c` (parameter `i`) just decided it.
-inline SampleRecord measured_sample(const Channel& c, std::size_t i, const Measurement& m,
+// The record of a measurement as channel `c` (parameter `i`) just decided it at model time `t_decided_s`.
+inline SampleRecord measured_sample(const Channel& c, std::size_t i, const Measurement& m, double t_decided_s,
                                     std::int64_t t_publish_ns, const Decision& d) {
     const auto& v = c.validator();
     return {
         i,         m.t_s,      t_publish_ns, m.raw, m.value, c.last_expected(), c.last_sigma(), v.residual(),
-        v.ratio(), v.health(), v.reasons(),  d,     false};
+        v.ratio(), v.health(), v.reasons(),  d,     false,   t_decided_s};
 }
 
 // The record of what channel `c` sent on the tick at `t_s` with no measurement (Channel::on_tick).
@@ -44,8 +47,8 @@ inline SampleRecord silent_sample(const Channel& c, std::size_t i, double t_s, s
                                   const Decision& d) {
     constexpr double nan = std::numeric_limits<double>::quiet_NaN();
     const auto& v = c.validator();
-    return {i,   t_s,        t_publish_ns, 0, nan, c.last_expected(), c.last_sigma(), nan,
-            nan, v.health(), v.reasons(),  d, true};
+    return {i,           t_s, t_publish_ns, 0,  nan, c.last_expected(), c.last_sigma(), nan, nan, v.health(),
+            v.reasons(), d,   true,         t_s};
 }
 
 class RunObserver {

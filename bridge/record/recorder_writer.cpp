@@ -13,7 +13,7 @@ namespace hilgate::record {
 
 namespace {
 
-constexpr int kSampleColumns = 15;
+constexpr int kSampleColumns = 16;
 // Samples go 32 to one multi-row INSERT: one statement step per 32 rows (with the packed frames and SQLite's
 // mutexes off, the writer's CPU per row fell from 0.85 to 0.36 us in bench_record).
 constexpr std::size_t kSamplesPerInsert = 32;
@@ -39,7 +39,7 @@ void bind_sample(Statement& q, const engine::SampleRecord& s, std::size_t row) {
     q.bind(b + 10, static_cast<std::int64_t>(s.health)).bind(b + 11, static_cast<std::int64_t>(s.reasons));
     q.bind(b + 12, s.decision.value).bind(b + 13, static_cast<std::int64_t>(s.decision.status));
     q.bind(b + 14, static_cast<std::int64_t>(s.decision.substituted ? (s.decision.fused ? 2 : 1) : 0));
-    q.bind(b + 15, static_cast<std::int64_t>(s.silent));
+    q.bind(b + 15, static_cast<std::int64_t>(s.silent)).bind(b + 16, s.t_decided_s);
 }
 
 // Samples in groups of kSamplesPerInsert through one statement, the rest one by one.

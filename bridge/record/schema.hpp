@@ -13,10 +13,12 @@
 //   parameters(idx, name, model, sensor, unit, circular, source_bus, source_kind, source_label,
 //              gate_sigma, confirm_s, recover_s)
 //   samples(parameter, t_capture_s, t_publish_ns, raw, measured, expected, sigma, residual, ratio, health,
-//           reasons, published, publish_status, substituted, silent)   one row per measurement, parameter =
-//           idx; substituted: 0 no, 1 by the reference model, 2 by a [[fusion]] of the other sensors; silent 1:
+//           reasons, published, publish_status, substituted, silent, t_decided_s)   one row per measurement,
+//           parameter = idx; substituted: 0 no, 1 by the reference model, 2 by a [[fusion]] of the other sensors; silent 1:
 //           no measurement - the row is what went out on the model tick while the source was silent (a held
-//           value flagged NCD, or a substitute), raw 0 and measured / residual / ratio NULL
+//           value flagged NCD, or a substitute), raw 0 and measured / residual / ratio NULL; t_decided_s:
+//           the model time (last tick) of the decision, after t_capture_s for a value polled before a tick
+//           and handed over after it (replay steps to it)
 //   health(parameter, t_s, from_health, to_health, reasons)    every health transition
 //   faults(name, target, active, t_s)                          every fault window start (1) and end (0)
 //   fault_windows(name, target, type, start_s, end_s)          the campaign (end_s NULL: never ends)
@@ -34,7 +36,8 @@
 // The recorder's own counters (scope 'recorder'): samples_queued, samples_written, samples_dropped (queue
 // full), events_dropped, frames_queued, frames_written, frames_dropped, batches, max_queue_fill,
 // write_errors. Schema 2 added buses and frames (one row per frame); schema 3 packs the frames into
-// frame_blocks and adds samples.silent (schema 2 records are still read). A run whose samples_dropped is not 0 says so in the report.
+// frame_blocks and adds samples.silent and t_decided_s (schema 2 records are still read). A run whose
+// samples_dropped is not 0 says so in the report.
 #include <string_view>
 
 namespace hilgate::record {
@@ -49,7 +52,7 @@ CREATE TABLE IF NOT EXISTS parameters(idx INTEGER PRIMARY KEY, name TEXT, model 
   recover_s REAL);
 CREATE TABLE IF NOT EXISTS samples(parameter INTEGER, t_capture_s REAL, t_publish_ns INTEGER, raw INTEGER,
   measured REAL, expected REAL, sigma REAL, residual REAL, ratio REAL, health INTEGER, reasons INTEGER,
-  published REAL, publish_status INTEGER, substituted INTEGER, silent INTEGER);
+  published REAL, publish_status INTEGER, substituted INTEGER, silent INTEGER, t_decided_s REAL);
 CREATE TABLE IF NOT EXISTS health(parameter INTEGER, t_s REAL, from_health TEXT, to_health TEXT, reasons TEXT);
 CREATE TABLE IF NOT EXISTS faults(name TEXT, target TEXT, active INTEGER, t_s REAL);
 CREATE TABLE IF NOT EXISTS fault_windows(name TEXT, target TEXT, type TEXT, start_s REAL, end_s REAL);

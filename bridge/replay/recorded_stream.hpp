@@ -22,6 +22,8 @@ struct RecordedSample {
     std::uint32_t raw;
     std::int64_t t_publish_ns;  // when the live run republished it (kept: the replayed row is that sample)
     std::uint8_t health;        // validate::Health the live run gave it (replay compares)
+    // The model time the live run decided it at (samples.t_decided_s; records before it: the capture time).
+    double t_decided_s = 0;
 };
 
 struct StreamEncoding {

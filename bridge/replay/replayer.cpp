@@ -55,7 +55,9 @@ void Replayer::feed(const RecordedSample& s) {
         ++skipped_;
         return;
     }
-    step_to(s.t_capture_s);
+    // To the model step the live run had reached: a polled value captured before a tick but handed over after
+    // it was decided after that tick, against the reference interpolated between the two steps.
+    step_to(std::max(s.t_capture_s, s.t_decided_s));
     const std::size_t i = s.parameter;
     const auto m = streams_.measurement(s);
     engine::Channel& c = channels_[i];
@@ -63,7 +65,7 @@ void Replayer::feed(const RecordedSample& s) {
     refs_.observe(i, m, c);
     ++samples_;
     if (observers_.empty()) return;
-    const engine::SampleRecord r = engine::measured_sample(c, i, m, s.t_publish_ns, d);
+    const engine::SampleRecord r = engine::measured_sample(c, i, m, refs_.t_s(), s.t_publish_ns, d);
     for (auto* o : observers_) o->on_sample(r);
     report_events();
 }

@@ -135,10 +135,10 @@ struct Row {
     bool no_data = false;  // NODATA: NaN measured, no resolution term
 };
 
-// Equal, or both NaN; a published value may differ in its last bit (seen on 1-5 polled Modbus samples of a
-// run: the learnt bias rounds differently, cause not found), far below any bus resolution.
+// Equal bit for bit, or both NaN. (A value polled before a model tick and handed over after it used to
+// differ in its last bit, 4 runs in 14 under load, until the record kept the tick it was decided at.)
 bool same(double a, double b) {
-    return std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b)) || (std::isnan(a) && std::isnan(b));
+    return a == b || (std::isnan(a) && std::isnan(b));
 }
 
 struct Collect final : engine::RunObserver {
