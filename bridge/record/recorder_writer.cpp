@@ -1,4 +1,7 @@
 // The recorder's writer thread (batched transactions off the frame path) and the end-of-run tables.
+#include <pthread.h>
+#include <sched.h>
+
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -112,7 +115,19 @@ struct Inserts {
 
 }  // namespace
 
+void SqliteRecorder::demote_writer_if_idle() {
+    if (!promoted_.load(std::memory_order_acquire)) return;
+    if (samples_.size() > samples_.capacity() / 4 || frames_.size() > frames_.capacity() / 4) return;
+    const sched_param idle{};
+    pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle);
+    promoted_.store(false, std::memory_order_release);  // a producer that promoted meanwhile will again
+}
+
 void SqliteRecorder::writer_loop() {
+    if (background()) {
+        const sched_param idle{};
+        pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle);  // unprivileged: lowering is always allowed
+    }
     Inserts q(*db_, options_.batch_rows);
     const auto interval = std::chrono::milliseconds(options_.flush_interval_ms);
     for (;;) {
@@ -152,6 +167,7 @@ void SqliteRecorder::writer_loop() {
             } catch (const RecordError&) {
             }
         }
+        demote_writer_if_idle();
         if (rows >= options_.batch_rows) continue;  // more is waiting
         if (stopping && samples_.size() == 0 && events_.size() == 0 && frames_.size() == 0) return;
         std::unique_lock lock(wake_mutex_);
@@ -180,6 +196,7 @@ void SqliteRecorder::write_end(const RunTotals& totals, const engine::Summary& s
     put_counter("recorder", "batches", c.batches);
     put_counter("recorder", "max_queue_fill", c.max_queue_fill);
     put_counter("recorder", "write_errors", c.write_errors);
+    put_counter("recorder", "writer_promotions", c.writer_promotions);
     for (const auto& row : totals.counters) put_counter(row.scope, row.name, row.value);
 
     auto window = db.prepare("INSERT INTO fault_windows VALUES(?, ?, ?, ?, ?)");

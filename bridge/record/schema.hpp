@@ -35,7 +35,7 @@
 //
 // The recorder's own counters (scope 'recorder'): samples_queued, samples_written, samples_dropped (queue
 // full), events_dropped, frames_queued, frames_written, frames_dropped, batches, max_queue_fill,
-// write_errors. Schema 2 added buses and frames (one row per frame); schema 3 packs the frames into
+// write_errors, writer_promotions (a queue passed half full: the SCHED_IDLE writer went back to normal priority). Schema 2 added buses and frames (one row per frame); schema 3 packs the frames into
 // frame_blocks and adds samples.silent and t_decided_s (schema 2 records are still read). A run whose
 // samples_dropped is not 0 says so in the report.
 #include <string_view>

@@ -1,5 +1,8 @@
 #include "bridge/record/sqlite_recorder.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -132,6 +135,14 @@ void SqliteRecorder::on_sample(const engine::SampleRecord& s) {
     const std::size_t fill = samples_.size();
     if (fill > max_fill_.load(std::memory_order_relaxed)) max_fill_.store(fill, std::memory_order_relaxed);
     if (fill == options_.batch_rows) kick();  // a full batch is waiting: no need to sit out the interval
+    if (fill > samples_.capacity() / 2) promote_writer();
+}
+
+void SqliteRecorder::promote_writer() {
+    if (!background() || promoted_.exchange(true, std::memory_order_acq_rel)) return;
+    const sched_param normal{};
+    pthread_setschedparam(writer_.native_handle(), SCHED_OTHER, &normal);  // one syscall per crossing
+    promotions_.fetch_add(1, std::memory_order_relaxed);
 }
 
 void SqliteRecorder::on_health(const engine::HealthEvent& e) {
@@ -157,7 +168,9 @@ void SqliteRecorder::on_frame(const engine::FrameRecord& f) {
         return;
     }
     frames_queued_.fetch_add(1, std::memory_order_relaxed);
-    if (frames_.size() == options_.batch_rows) kick();
+    const std::size_t fill = frames_.size();
+    if (fill == options_.batch_rows) kick();
+    if (fill > frames_.capacity() / 2) promote_writer();
 }
 
 RecorderCounters SqliteRecorder::counters() const {
@@ -173,6 +186,7 @@ RecorderCounters SqliteRecorder::counters() const {
     c.batches = batches_.load();
     c.max_queue_fill = max_fill_.load();
     c.write_errors = write_errors_.load();
+    c.writer_promotions = promotions_.load();
     return c;
 }
 

@@ -32,6 +32,8 @@ struct RecorderOptions {
     std::size_t batch_rows = 4096;          // rows per transaction at most
     int flush_interval_ms = 50;             // the writer commits at least this often while samples arrive
     // Offline producers (replay) wait for room instead of dropping; a live run never blocks the frame path.
+    // A live run's writer runs at SCHED_IDLE, so its batches never delay the frame path's thread on a shared
+    // core; while a queue is over half full it is back at normal priority (it must not starve into drops).
     bool wait_when_full = false;
 };
 
@@ -48,6 +50,7 @@ struct RecorderCounters {
     std::uint64_t max_queue_fill = 0;
     std::uint64_t write_errors =
         0;  // batches SQLite refused (disk full ...): their rows are lost, and counted
+    std::uint64_t writer_promotions = 0;  // times a queue passed half full and the writer left SCHED_IDLE
 };
 
 // A counter row: scope ("engine", "bus:adc-429", "parameter:mach"), name, value.
@@ -67,7 +70,6 @@ struct RunTotals {
 RunTotals totals_of(const engine::Engine& e);
 // Every parameter's validation and substitution counters (a live run and a replay report the same set).
 void add_parameter_counters(RunTotals& t, const std::vector<engine::Channel>& channels);
-
 
 class SqliteRecorder final : public engine::RunObserver {
   public:
@@ -108,6 +110,9 @@ class SqliteRecorder final : public engine::RunObserver {
     template <typename T>
     bool push_or_wait(SpscRing<T>& ring, const T& v);
     void stop_writer();
+    bool background() const { return !options_.wait_when_full; }
+    void promote_writer();         // the frame path's side: a queue passed half full
+    void demote_writer_if_idle();  // the writer's side: back to SCHED_IDLE once the queues are low
     void write_end(const RunTotals& totals, const engine::Summary& summary, bool complete);
 
     std::unique_ptr<Database> db_;
@@ -120,7 +125,8 @@ class SqliteRecorder final : public engine::RunObserver {
     // Producer-side counters (the frame path's thread); published to the writer through the atomics.
     std::atomic<std::uint64_t> queued_{0}, dropped_{0}, events_dropped_{0}, max_fill_{0};
     std::atomic<std::uint64_t> frames_queued_{0}, frames_dropped_{0};
-    std::atomic<std::uint64_t> written_{0}, events_written_{0}, frames_written_{0}, batches_{0}, write_errors_{0};
+    std::atomic<std::uint64_t> written_{0}, events_written_{0}, frames_written_{0}, batches_{0},
+        write_errors_{0};
     std::mutex wake_mutex_;
     std::condition_variable wake_;
     std::atomic<bool> kick_{false};  // a producer asks for a batch now (the waits never miss the flag)
@@ -129,6 +135,8 @@ class SqliteRecorder final : public engine::RunObserver {
         wake_.notify_one();
     }
     std::atomic<bool> stop_{false};
+    std::atomic<bool> promoted_{false};
+    std::atomic<std::uint64_t> promotions_{0};
     bool finished_ = false;
     std::thread writer_;
 };

@@ -138,6 +138,33 @@ TEST_CASE("record: a full queue drops, counts and records the drops; nothing els
     sqlite3_close(db);
 }
 
+TEST_CASE("record: the background writer is promoted once a queue passes half full, and only a live run's") {
+    TempDir dir;
+    const auto config = record::test::two_parameter_config(dir.path);
+    for (const bool replay : {false, true}) {
+        record::RecorderOptions options;
+        options.sample_capacity = 64;
+        options.batch_rows = 1 << 20;       // no early batch
+        options.flush_interval_ms = 1'000;  // a timed one each second
+        options.wait_when_full = replay;
+        auto rec =
+            record::SqliteRecorder::open(dir.path + (replay ? "/replay.db" : "/live.db"), config, options);
+        engine::SampleRecord s{};
+        rec->on_sample(s);
+        // Once the writer has written the first sample it sleeps for up to a second: the burst below fills
+        // the queue past half before it looks again.
+        for (int i = 0; i < 2000 && rec->counters().samples_written == 0; ++i)
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        REQUIRE(rec->counters().samples_written == 1);
+        for (int i = 0; i < 40; ++i) rec->on_sample(s);
+        rec->finish(record::RunTotals{}, engine::Summary{});
+        const auto c = rec->counters();
+        CAPTURE(replay);
+        CHECK(c.samples_written == 41);
+        CHECK(c.writer_promotions == (replay ? 0u : 1u));  // replay's writer never left normal priority
+    }
+}
+
 TEST_CASE("record: a process that dies without finish() leaves the committed batches readable") {
     TempDir dir;
     const auto config = record::test::two_parameter_config(dir.path);
