@@ -116,7 +116,7 @@ struct Inserts {
 }  // namespace
 
 void SqliteRecorder::demote_writer_if_idle() {
-    if (!promoted_.load(std::memory_order_acquire)) return;
+    if (!promoted_.load(std::memory_order_acquire) || stop_.load(std::memory_order_acquire)) return;
     if (samples_.size() > samples_.capacity() / 4 || frames_.size() > frames_.capacity() / 4) return;
     const sched_param idle{};
     pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle);

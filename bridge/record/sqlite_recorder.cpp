@@ -196,6 +196,10 @@ void SqliteRecorder::stop_writer() {
         const std::lock_guard lock(wake_mutex_);
         stop_.store(true, std::memory_order_release);
     }
+    if (background()) {  // the run is over: the last batches are written at normal priority, not starved
+        const sched_param normal{};
+        pthread_setschedparam(writer_.native_handle(), SCHED_OTHER, &normal);
+    }
     wake_.notify_one();
     writer_.join();
 }
