@@ -1,7 +1,7 @@
 #include "bridge/engine/modbus_client_port.hpp"
 
-#include <cmath>
 #include <sys/epoll.h>
+#include <cmath>
 
 #include "bridge/config/toml_reader.hpp"
 #include "bridge/engine/modbus_binding.hpp"
@@ -17,7 +17,8 @@ modbus::Link link_of(const config::BusConfig& bus) {
     const auto device = config::get<std::string>(x, "device");
     const auto host = config::get<std::string>(x, "host");
     if (device.has_value() == host.has_value())
-        throw ConfigError(bus.file, bus.line, "a modbus-client bus needs host (TCP) or device (RTU), not both");
+        throw ConfigError(bus.file, bus.line,
+                          "a modbus-client bus needs host (TCP) or device (RTU), not both");
     if (host) {
         const auto port = config::get<std::int64_t>(x, "port").value_or(502);
         if (port < 1 || port > 65535) throw ConfigError(bus.file, bus.line, "port must be 1..65535");
@@ -27,7 +28,8 @@ modbus::Link link_of(const config::BusConfig& bus) {
     line.device = *device;
     line.baud = static_cast<int>(config::get<std::int64_t>(x, "baud").value_or(line.baud));
     const auto parity = config::get<std::string>(x, "parity").value_or("E");
-    if (parity != "N" && parity != "E" && parity != "O") throw ConfigError(bus.file, bus.line, "parity is N, E or O");
+    if (parity != "N" && parity != "E" && parity != "O")
+        throw ConfigError(bus.file, bus.line, "parity is N, E or O");
     line.parity = parity[0];
     line.data_bits = static_cast<int>(config::get<std::int64_t>(x, "data_bits").value_or(8));
     line.stop_bits = static_cast<int>(config::get<std::int64_t>(x, "stop_bits").value_or(1));
@@ -46,8 +48,8 @@ std::uint32_t positive_ms(const config::BusConfig& bus, std::string_view key, st
 ModbusClientPort::ModbusClientPort(const config::BusConfig& bus, std::uint16_t index, bool open_devices)
     : BusPort(bus, index), open_(open_devices) {
     config::check_keys(bus.extra,
-                       {"host", "port", "device", "baud", "parity", "data_bits", "stop_bits", "rs485", "slave",
-                        "period_ms", "response_timeout_ms", "retries", "stale_after"},
+                       {"host", "port", "device", "baud", "parity", "data_bits", "stop_bits", "rs485",
+                        "slave", "period_ms", "response_timeout_ms", "retries", "stale_after"},
                        "a modbus-client bus");
     device_.name = bus.name;
     device_.link = link_of(bus);
@@ -66,11 +68,13 @@ ModbusClientPort::~ModbusClientPort() {
     if (device_server_) device_server_->stop();
 }
 
-Intervals ModbusClientPort::bind_input(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b) {
+Intervals ModbusClientPort::bind_input(std::size_t parameter, const config::ParameterConfig& p,
+                                       const config::Binding& b) {
     config::check_keys(b.spec, {"address", "table", "type", "order", "scale", "offset", "unit", "period_ms"},
                        "a source binding on a modbus-client bus");
     auto [e, unit] = register_binding(
-        b, p.name, {modbus::Table::holding, modbus::Table::input, modbus::Table::coil, modbus::Table::discrete});
+        b, p.name,
+        {modbus::Table::holding, modbus::Table::input, modbus::Table::coil, modbus::Table::discrete});
     if (auto period = config::get<std::int64_t>(b.spec, "period_ms")) {
         if (*period < 1) throw ConfigError(b.file, b.line, "period_ms must be positive");
         e.period_ms = static_cast<std::uint32_t>(*period);
@@ -78,13 +82,15 @@ Intervals ModbusClientPort::bind_input(std::size_t parameter, const config::Para
     const double period_s = (e.period_ms ? e.period_ms : device_.period_ms) * 1e-3;
     if (input_entry_.size() <= parameter) input_entry_.resize(parameter + 1);
     input_entry_[parameter] = static_cast<std::uint32_t>(device_.map.size());
+    const bool floating = e.type == modbus::ValueType::f32 || e.type == modbus::ValueType::f64;
+    entries_.push_back({parameter, unit, false, floating ? 0.0 : unit.scale * e.scale});
     device_.map.push_back(std::move(e));
-    entries_.push_back({parameter, unit, false});
     // A stream is stale after three poll periods (wall-clock time) without an answer.
     return {0.0, 3.0 * period_s, true, true};
 }
 
-void ModbusClientPort::bind_output(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b) {
+void ModbusClientPort::bind_output(std::size_t parameter, const config::ParameterConfig& p,
+                                   const config::Binding& b) {
     config::check_keys(b.spec, {"address", "table", "type", "order", "scale", "offset", "unit"},
                        "a publish binding on a modbus-client bus");
     auto [e, unit] = register_binding(b, p.name + ".set", {modbus::Table::holding, modbus::Table::coil});
@@ -97,14 +103,17 @@ void ModbusClientPort::bind_output(std::size_t parameter, const config::Paramete
 
 void ModbusClientPort::start() {
     if (!open_) return;
-    const auto fail = [&](const std::string& m) { throw ConfigError(config().file, config().line, "bus '" + config().name + "': " + m); };
+    const auto fail = [&](const std::string& m) {
+        throw ConfigError(config().file, config().line, "bus '" + config().name + "': " + m);
+    };
     if (emulated()) {
         const auto& tcp = std::get<modbus::TcpEndpoint>(device_.link);
         device_server_ = std::make_unique<modbus::ModbusServer>(device_.map);
         modbus::TcpServerSettings s;
         s.bind = tcp.host;
         s.port = tcp.port;
-        if (auto started = device_server_->start_tcp(s); !started) fail("emulated device: " + started.error());
+        if (auto started = device_server_->start_tcp(s); !started)
+            fail("emulated device: " + started.error());
     }
     poller_ = std::make_unique<modbus::ModbusPoller>();
     auto id = poller_->add_device(device_);
@@ -140,18 +149,22 @@ void ModbusClientPort::on_readable() {
         const double age_s = std::max(0.0, static_cast<double>(now_ns - r.t_capture_ns) * 1e-9);
         m.t_s = std::max(0.0, now_s - age_s * host_->speed());
         m.value = e.unit.to_si(r.value);
-        const auto& entry = device_.map[r.entry];
-        m.quantum = entry.type == modbus::ValueType::f32 || entry.type == modbus::ValueType::f64 ? 0.0 : e.unit.scale * entry.scale;
-        if (std::isfinite(r.value) && std::abs(r.value) < 4e9) m.raw = static_cast<std::uint32_t>(static_cast<std::int64_t>(r.value));
+        m.quantum = e.quantum_si;
+        if (std::isfinite(r.value) && std::abs(r.value) < 4e9)
+            m.raw = static_cast<std::uint32_t>(static_cast<std::int64_t>(r.value));
         host_->on_measurement(e.parameter, m);
     });
 }
 
 void ModbusClientPort::publish(std::size_t parameter, const Decision& d, validate::Health) {
-    if (!poller_ || parameter >= output_entry_.size() || !output_entry_[parameter] || d.status != PublishStatus::normal) return;
+    if (!poller_ || parameter >= output_entry_.size() || !output_entry_[parameter] ||
+        d.status != PublishStatus::normal)
+        return;
     const std::uint32_t i = *output_entry_[parameter];
-    if (poller_->write(device_id_, device_.map[i].name, entries_[i].unit.from_si(d.value))) ++counters_.writes;
-    else ++counters_.write_errors;
+    if (poller_->write(device_id_, device_.map[i].name, entries_[i].unit.from_si(d.value)))
+        ++counters_.writes;
+    else
+        ++counters_.write_errors;
 }
 
 void ModbusClientPort::emulate(std::size_t parameter, double, double value_si, const WordFault& fault) {
@@ -170,9 +183,9 @@ modbus::DeviceCounters ModbusClientPort::device_counters() const {
 }
 
 std::string ModbusClientPort::describe() const {
-    return "Modbus device " + modbus::describe(device_.link) + " slave " + std::to_string(device_.slave) + ", " +
-           std::to_string(device_.map.size()) + " registers polled every " + std::to_string(device_.period_ms) + " ms" +
-           (emulated() ? ", emulated device" : "");
+    return "Modbus device " + modbus::describe(device_.link) + " slave " + std::to_string(device_.slave) +
+           ", " + std::to_string(device_.map.size()) + " registers polled every " +
+           std::to_string(device_.period_ms) + " ms" + (emulated() ? ", emulated device" : "");
 }
 
 void ModbusClientPort::counters(std::vector<NamedCounter>& out) const {

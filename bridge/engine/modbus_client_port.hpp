@@ -25,15 +25,17 @@ struct ModbusClientCounters {
 };
 
 class ModbusClientPort final : public BusPort {
-public:
+  public:
     // Bus keys: host + port (TCP) or device + baud, parity, data_bits, stop_bits, rs485 (RTU); slave,
     // period_ms, response_timeout_ms, retries, stale_after.
     ModbusClientPort(const config::BusConfig& bus, std::uint16_t index, bool open_devices);
     ~ModbusClientPort() override;
 
     // Binding keys: address, table, type, order, scale, offset, unit, period_ms (sources).
-    Intervals bind_input(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b) override;
-    void bind_output(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b) override;
+    Intervals bind_input(std::size_t parameter, const config::ParameterConfig& p,
+                         const config::Binding& b) override;
+    void bind_output(std::size_t parameter, const config::ParameterConfig& p,
+                     const config::Binding& b) override;
     void start() override;
     void stop() override;
     void attach(EventLoop& loop, PortHost& host) override;
@@ -43,19 +45,25 @@ public:
     void counters(std::vector<NamedCounter>& out) const override;
 
     const ModbusClientCounters& counters() const { return counters_; }
+    // The resolution a bound source's values get: one count of an integer type in SI, 0 for floating-point
+    // types (replay gives recorded samples the live one).
+    double input_quantum_si(std::size_t parameter) const {
+        return entries_[*input_entry_.at(parameter)].quantum_si;
+    }
     modbus::DeviceCounters device_counters() const;
 
-private:
+  private:
     struct Entry {
         std::size_t parameter;
         units::Conversion unit;
         bool output;
+        double quantum_si = 0;  // Measurement::quantum of its values
     };
     void on_readable();
 
     bool open_;
     modbus::DeviceSettings device_;
-    std::vector<Entry> entries_;  // parallel to device_.map
+    std::vector<Entry> entries_;                                            // parallel to device_.map
     std::vector<std::optional<std::uint32_t>> input_entry_, output_entry_;  // per parameter
     std::unique_ptr<modbus::ModbusPoller> poller_;
     std::unique_ptr<modbus::ModbusServer> device_server_;  // the emulated device

@@ -172,13 +172,6 @@ std::size_t export_a429_frames(Database& db, std::ofstream& out) {
     return words;
 }
 
-bool has_a429_frames(Database& db) {
-    bool any = false;
-    for_each_recorded_frame(
-        db, [&](const engine::FrameRecord& f) { any |= f.kind == engine::FrameKind::a429_word; });
-    return any;
-}
-
 }  // namespace
 
 std::size_t export_candump(Database& db, const std::string& path, const std::string& direction) {
@@ -202,8 +195,11 @@ std::size_t export_candump(Database& db, const std::string& path, const std::str
 }
 
 std::size_t export_a429(Database& db, const std::string& path) {
-    auto out = open_out(path);
-    if (has_a429_frames(db)) return export_a429_frames(db, out);
+    {
+        auto out = open_out(path);
+        if (const auto words = export_a429_frames(db, out)) return words;
+    }
+    auto out = open_out(path);  // no raw words (older records, ports that report none): the validated ones
     out << "# t_capture_s bus label sdi ssm word parameter (words in wire order: bit 0 is ARINC bit 1)\n";
     auto q = db.prepare(
         "SELECT s.t_capture_s, p.source_bus, s.raw, p.name FROM samples s JOIN parameters p "

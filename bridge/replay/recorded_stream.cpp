@@ -5,7 +5,6 @@
 
 #include "bridge/config/toml_reader.hpp"
 #include "bridge/engine/can_port.hpp"
-#include "bridge/engine/modbus_binding.hpp"
 #include "bridge/engine/modbus_client_port.hpp"
 #include "drivers/arinc429/word.hpp"
 #include "drivers/can/canaerospace.hpp"
@@ -63,7 +62,8 @@ class PortEncodings {
             else
                 e.can = binding;
         } else {
-            e.quantum_si = modbus_quantum_si(p, *p.source);
+            e.quantum_si =
+                static_cast<const engine::ModbusClientPort&>(*ports_[bus]).input_quantum_si(parameter);
         }
         return e;
     }
@@ -74,15 +74,6 @@ class PortEncodings {
 };
 
 }  // namespace
-
-double modbus_quantum_si(const config::ParameterConfig& p, const config::Binding& b) {
-    // ModbusClientPort::on_readable's resolution; register_binding is the port's own reading of the keys.
-    const auto r = engine::register_binding(
-        b, p.name,
-        {modbus::Table::holding, modbus::Table::input, modbus::Table::coil, modbus::Table::discrete});
-    const bool floating = r.entry.type == modbus::ValueType::f32 || r.entry.type == modbus::ValueType::f64;
-    return floating ? 0.0 : r.unit.scale * r.entry.scale;
-}
 
 RecordedStreams::RecordedStreams(const config::BridgeConfig& config) {
     dbs_.reserve(config.buses.size());  // stable addresses: encodings point into them

@@ -37,10 +37,6 @@ struct StreamEncoding {
     std::optional<engine::CanBinding> can = std::nullopt;
 };
 
-// The resolution the live Modbus client gives a sample (ModbusClientPort::on_readable): one count of an
-// integer type in SI, 0 for floating-point types. The binding has passed the port's bind_input.
-double modbus_quantum_si(const config::ParameterConfig& p, const config::Binding& b);
-
 class RecordedStreams {
   public:
     // Throws ConfigError (file:line) when a source binding does not resolve, as `hilgate check` would.

@@ -17,7 +17,6 @@
 #include <atomic>
 #include <csignal>
 #include <cstdlib>
-#include <fstream>
 #include <new>
 #include <string>
 #include <thread>
@@ -332,8 +331,7 @@ TEST_CASE(
 
 TEST_CASE("engine frame path: no heap allocation per DBC-bound CAN frame in and DBC message out") {
     const record::test::TempDir dir;
-    const std::string dbc = dir.path + "/air_data.dbc";
-    std::ofstream(dbc) << kAirDataDbc;
+    const std::string dbc = dir.write("air_data.dbc", kAirDataDbc);
     auto adc = can::LoopbackBus::open("hilgate:hg-alloc-dbc-in");
     auto sut = can::LoopbackBus::open("hilgate:hg-alloc-dbc-out");
     REQUIRE(adc);

@@ -1,45 +1,26 @@
 // The bridge's CAN and Modbus-client bus ports against real peers: a second node on the in-process CAN
 // loopback (what the bridge uses where the kernel has no CAN) and libmodbus over TCP on loopback.
-#include <chrono>
 #include <doctest/doctest.h>
+#include <chrono>
 #include <thread>
 
+#include <sys/epoll.h>
 #include <cmath>
 #include <cstring>
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/epoll.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include "bridge/config/config_error.hpp"
 #include "bridge/engine/can_port.hpp"
 #include "bridge/engine/gpio_port.hpp"
-#include "bridge/gpio/fake_gpio.hpp"
 #include "bridge/engine/modbus_client_port.hpp"
+#include "bridge/gpio/fake_gpio.hpp"
 #include "drivers/can/loopback.hpp"
+#include "tests/bridge/port_fixture.hpp"
 
 using namespace hilgate;
 using namespace hilgate::engine;
+using namespace hilgate::engine::test;
 
 namespace {
-
-struct Host final : PortHost {
-    double clock_s() const override { return now_s; }
-    double speed() const override { return 1.0; }
-    void on_measurement(std::size_t parameter, const Measurement& m) override {
-        parameters.push_back(parameter);
-        measurements.push_back(m);
-    }
-    bool wants_frames() const override { return true; }
-    void on_frame(const FrameRecord& f) override { frames.push_back(f); }
-    void on_event(std::string_view name) override { events.emplace_back(name); }
-    double now_s = 5.0;
-    std::vector<std::size_t> parameters;
-    std::vector<Measurement> measurements;
-    std::vector<FrameRecord> frames;
-    std::vector<std::string> events;
-};
 
 config::BusConfig can_bus(const std::string& interface) {
     config::BusConfig b;
@@ -62,42 +43,6 @@ config::Binding binding(toml::table spec) {
 }
 
 // A CANaerospace frame written out by hand: id, node, type, service, message code, big-endian data.
-can::CanFrame canas_frame(std::uint16_t id, std::uint8_t node, std::uint8_t type, std::uint8_t code,
-                          std::initializer_list<std::uint8_t> data) {
-    can::CanFrame f;
-    f.id = id;
-    f.len = static_cast<std::uint8_t>(4 + data.size());
-    f.data[0] = node;
-    f.data[1] = type;
-    f.data[2] = 0;
-    f.data[3] = code;
-    std::size_t i = 4;
-    for (auto d : data) f.data[i++] = d;
-    return f;
-}
-
-// A TCP port nothing listens on now (the kernel picks it), so parallel tests do not collide.
-int free_tcp_port() {
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t len = sizeof a;
-    ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-    ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-    ::close(fd);
-    return ntohs(a.sin_port);
-}
-
-// Runs a loop until `done` or about one second.
-template <class F>
-void run_until(EventLoop& loop, F done) {
-    int ticks = 0;
-    loop.every(5'000'000, [&](std::uint64_t) {
-        if (done() || ++ticks > 200) loop.stop();
-    });
-    loop.run();
-}
 
 config::BusConfig gpio_bus(std::string_view table) {
     config::BusConfig bus;
@@ -110,24 +55,26 @@ config::BusConfig gpio_bus(std::string_view table) {
 }  // namespace
 
 TEST_CASE("can port: CANaerospace frames from another node become measurements, status types map to flags") {
-    // An interface name no machine has: the port falls back to the in-process loopback, peers join it by name.
+    // An interface name no machine has: the port falls back to the in-process loopback, peers join it by
+    // name.
     const auto bus = can_bus("hg-test-can-in");
     CanPort port(bus, 0, true);
     config::ParameterConfig p;
     p.name = "pitch";
-    CHECK(port.bind_input(3, p, binding(toml::table{{"name", "body_pitch_angle"}, {"max_interval_ms", 60}})).max_s ==
-          doctest::Approx(0.06));
+    CHECK(port.bind_input(3, p, binding(toml::table{{"name", "body_pitch_angle"}, {"max_interval_ms", 60}}))
+              .max_s == doctest::Approx(0.06));
     port.start();
     REQUIRE(port.on_loopback());
     auto peer = can::LoopbackBus::open("hilgate:hg-test-can-in");
     REQUIRE(peer);
     EventLoop loop;
-    Host host;
+    RecordingHost host;
+    host.want_frames = true;
     port.attach(loop, host);
 
     // 2.5 deg as a big-endian IEEE float is 40 20 00 00; id 311 = body pitch angle.
     REQUIRE((*peer)->send(canas_frame(311, 9, 2, 0, {0x40, 0x20, 0x00, 0x00})));
-    REQUIRE((*peer)->send(canas_frame(311, 9, 0, 1, {})));                       // NODATA: no computed data
+    REQUIRE((*peer)->send(canas_frame(311, 9, 0, 1, {})));                        // NODATA: no computed data
     REQUIRE((*peer)->send(canas_frame(311, 9, 1, 3, {0x00, 0x00, 0x00, 0x07})));  // ERROR, and code 2 lost
     REQUIRE((*peer)->send(canas_frame(312, 9, 2, 0, {0x3F, 0x80, 0x00, 0x00})));  // not bound: filtered out
     REQUIRE((*peer)->send(canas_frame(311, 9, 6, 4, {0xFF, 0xFE})));  // SHORT -2 where FLOAT is bound
@@ -159,7 +106,8 @@ TEST_CASE("can port: CANaerospace frames from another node become measurements, 
     CHECK(host.frames[0].data[4] == 0x40);
 }
 
-TEST_CASE("can port: decisions go out as CANaerospace with the bridge's node id; NCD as NODATA, failure as ERROR") {
+TEST_CASE(
+    "can port: decisions go out as CANaerospace with the bridge's node id; NCD as NODATA, failure as ERROR") {
     auto bus = can_bus("hg-test-can-out");
     bus.extra.insert("node_id", 42);
     CanPort port(bus, 0, true);
@@ -170,7 +118,8 @@ TEST_CASE("can port: decisions go out as CANaerospace with the bridge's node id;
     auto sut = can::LoopbackBus::open("hilgate:hg-test-can-out");
     REQUIRE(sut);
     EventLoop loop;
-    Host host;
+    RecordingHost host;
+    host.want_frames = true;
     port.attach(loop, host);
 
     port.publish(0, Decision{-1.5, PublishStatus::normal, false}, validate::Health::ok);
@@ -197,9 +146,12 @@ TEST_CASE("can port: binding errors name the binding's line") {
     CanPort port(bus, 0, false);
     config::ParameterConfig p;
     CHECK_THROWS_AS(port.bind_input(0, p, binding(toml::table{{"id", 4000}})), config::ConfigError);
-    CHECK_THROWS_AS(port.bind_input(0, p, binding(toml::table{{"name", "no_such_parameter"}})), config::ConfigError);
-    CHECK_THROWS_AS(port.bind_input(0, p, binding(toml::table{{"id", 311}, {"type", "ACHAR"}})), config::ConfigError);
-    CHECK_THROWS_AS(port.bind_output(0, p, binding(toml::table{{"id", 311}, {"max_interval_ms", 5}})), config::ConfigError);
+    CHECK_THROWS_AS(port.bind_input(0, p, binding(toml::table{{"name", "no_such_parameter"}})),
+                    config::ConfigError);
+    CHECK_THROWS_AS(port.bind_input(0, p, binding(toml::table{{"id", 311}, {"type", "ACHAR"}})),
+                    config::ConfigError);
+    CHECK_THROWS_AS(port.bind_output(0, p, binding(toml::table{{"id", 311}, {"max_interval_ms", 5}})),
+                    config::ConfigError);
     try {
         port.bind_input(0, p, binding(toml::table{{"type", "FLOAT"}}));
         FAIL("no error");
@@ -228,7 +180,8 @@ TEST_CASE("modbus client port: polls its (emulated) device over TCP and delivers
     CHECK(intervals.max_s == doctest::Approx(0.03));
     port.start();
     EventLoop loop;
-    Host host;
+    RecordingHost host;
+    host.want_frames = true;
     port.attach(loop, host);
     port.emulate(1, 0.0, 304.8, {});  // 1000 ft into the device's registers
     run_until(loop, [&] { return !host.measurements.empty(); });
@@ -245,7 +198,8 @@ TEST_CASE("modbus client port: polls its (emulated) device over TCP and delivers
     CHECK(port.device_counters().polls == polls);
 }
 
-TEST_CASE("gpio port: an input is a 0/1 source and its trigger an event; an output follows a fault's target") {
+TEST_CASE(
+    "gpio port: an input is a 0/1 source and its trigger an event; an output follows a fault's target") {
     gpio::FakeGpioBackend fake;
     fake.add_chip("gpiochip0", "test", {"WOW", "RELAY"});
     const auto bus = gpio_bus(R"(
@@ -269,7 +223,8 @@ TEST_CASE("gpio port: an input is a 0/1 source and its trigger an event; an outp
     CHECK_THROWS_AS(port.bind_input(3, p, b), config::ConfigError);
     port.start();
     EventLoop loop;
-    Host host;
+    RecordingHost host;
+    host.want_frames = true;
     port.attach(loop, host);
     REQUIRE(host.measurements.size() == 1);  // the level at start
     CHECK(host.parameters[0] == 2);
@@ -304,7 +259,8 @@ TEST_CASE("gpio port: a debounced edge is delivered when its window ends, by the
     port.bind_input(0, p, binding(toml::table{{"input", "wow"}}));
     port.start();
     EventLoop loop;
-    Host host;
+    RecordingHost host;
+    host.want_frames = true;
     port.attach(loop, host);
     loop.after_dispatch([&] { port.flush(); });  // as the engine does: re-arms the timer at the next deadline
     REQUIRE(host.measurements.size() == 1);

@@ -4,11 +4,8 @@
 // and of CANaerospace ERROR frames.
 #include <doctest/doctest.h>
 
-#include <unistd.h>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -16,9 +13,13 @@
 #include "bridge/engine/can_port.hpp"
 #include "bridge/replay/recorded_stream.hpp"
 #include "drivers/can/loopback.hpp"
+#include "tests/bridge/port_fixture.hpp"
+#include "tests/bridge/record_fixture.hpp"
 
 using namespace hilgate;
 using namespace hilgate::engine;
+using namespace hilgate::engine::test;
+using record::test::TempDir;
 
 namespace {
 
@@ -49,33 +50,6 @@ BO_ 2566844672 NAV_MUX: 8 NAV
 BO_ 512 ODD_UNITS: 2 ADC
  SG_ Depth : 0|16@1+ (1,0) [0|65535] "fathom" NAV
 )";
-
-struct TempDir {
-    std::filesystem::path path;
-    TempDir() {
-        char tmpl[] = "/tmp/hg-dbc-test.XXXXXX";
-        path = ::mkdtemp(tmpl);
-    }
-    ~TempDir() { std::filesystem::remove_all(path); }
-    std::string write(const std::string& name, const std::string& text) const {
-        std::ofstream(path / name) << text;
-        return (path / name).string();
-    }
-};
-
-struct Host final : PortHost {
-    double clock_s() const override { return 5.0; }
-    double speed() const override { return 1.0; }
-    void on_measurement(std::size_t parameter, const Measurement& m) override {
-        parameters.push_back(parameter);
-        measurements.push_back(m);
-    }
-    bool wants_frames() const override { return false; }
-    void on_frame(const FrameRecord&) override {}
-    void on_event(std::string_view) override {}
-    std::vector<std::size_t> parameters;
-    std::vector<Measurement> measurements;
-};
 
 config::BusConfig dbc_bus(const std::string& interface, const std::string& dbc_path) {
     config::BusConfig b;
@@ -108,15 +82,6 @@ can::CanFrame frame(std::uint32_t id, bool extended, std::initializer_list<std::
     return f;
 }
 
-template <class F>
-void run_until(EventLoop& loop, F done) {
-    int ticks = 0;
-    loop.every(5'000'000, [&](std::uint64_t) {
-        if (done() || ++ticks > 200) loop.stop();
-    });
-    loop.run();
-}
-
 std::string error_of(auto&& f) {
     try {
         f();
@@ -142,7 +107,7 @@ TEST_CASE("can dbc: frames of bound messages decode to SI values, multiplexed si
     auto peer = can::LoopbackBus::open("hilgate:hg-test-dbc-in");
     REQUIRE(peer);
     EventLoop loop;
-    Host host;
+    RecordingHost host;
     port.attach(loop, host);
 
     // 5000 ft: (5000 + 1000) / 0.5 = 12000 = 0x2EE0; -500 ft/min = 0xFE0C; 250.0 kt = 2500 = 0x9C4 (byte 4
@@ -235,7 +200,7 @@ TEST_CASE("can dbc: an emulated bus plays the signals; the frame goes out when i
     port.bind_input(1, p, signal("AIR_DATA", "Cas"));
     port.start();
     EventLoop loop;
-    Host host;
+    RecordingHost host;
     port.attach(loop, host);
     port.emulate(1, 1.0, 250 * kKt, {});    // written into the frame, not sent
     port.emulate(0, 1.25, 5000 * kFt, {});  // the lead: sends both
@@ -266,7 +231,7 @@ TEST_CASE("can dbc: configuration errors name the line") {
             port.bind_input(0, c.parameters[0], *c.parameters[0].source);
         });
     };
-    const std::string bench = (dir.path / "bench.toml").string();
+    const std::string bench = dir.path + "/bench.toml";
     const std::string dbc = "dbc = \"sensors.dbc\"";  // relative to the configuration file
     CHECK(bind(dbc, R"({ bus = "nav", message = "AIR_DATA", signal = "BaroAlt" })") == "no error");
     CHECK(bind(dbc, R"({ bus = "nav", message = "NOPE", signal = "BaroAlt" })") ==
@@ -289,10 +254,10 @@ TEST_CASE("can dbc: configuration errors name the line") {
     CHECK(bind("", R"({ bus = "nav", message = "AIR_DATA", signal = "BaroAlt" })") ==
           bench + ":13: message and signal need a DBC: dbc = \"file.dbc\" on the bus");
     CHECK(bind("dbc = \"missing.dbc\"", R"({ bus = "nav", id = 320 })") ==
-          bench + ":1: dbc '" + (dir.path / "missing.dbc").string() + "': cannot open DBC file");
+          bench + ":1: dbc '" + dir.path + "/missing.dbc" + "': cannot open DBC file");
     // the DBC's own errors are at its line
     CHECK(bind("dbc = \"broken.dbc\"", R"({ bus = "nav", id = 320 })") ==
-          (dir.path / "broken.dbc").string() + ":2: SG_: expected a quoted unit");
+          dir.path + "/broken.dbc" + ":2: SG_: expected a quoted unit");
 }
 
 TEST_CASE("can dbc: replay gives a DBC sample the live port's resolution and intervals") {
@@ -339,7 +304,7 @@ source = { bus = "ins", name = "body_pitch_angle" }
     auto peer = can::LoopbackBus::open("hilgate:hg-test-canas-error");
     REQUIRE(peer);
     EventLoop loop;
-    Host host;
+    RecordingHost host;
     port.attach(loop, host);
     // id 311, node 9: ERROR with error code 0 ("not available") and 7, NODATA; the payload alone cannot tell
     // ERROR 0 from NODATA

@@ -4,6 +4,7 @@
 #include <toml++/toml.h>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "bridge/config/bridge_config.hpp"
@@ -19,6 +20,11 @@ struct TempDir {
         path = mkdtemp(tmpl);
     }
     ~TempDir() { std::filesystem::remove_all(path); }
+    // Writes `text` into DIR/name; returns the file's path.
+    std::string write(const std::string& name, const std::string& text) const {
+        std::ofstream(path + "/" + name) << text;
+        return path + "/" + name;
+    }
 };
 
 // One emulated ARINC-429 bus with air data and baro altitude; `extra` is appended (faults).
@@ -58,7 +64,8 @@ source = { bus = "adc-429", label = "204", equipment = "adc" }
                                        "record-test.toml");
 }
 
-// Runs an engine on `config` to its end, recording into `path` as `hilgate run` does (finished with its summary).
+// Runs an engine on `config` to its end, recording into `path` as `hilgate run` does (finished with its
+// summary).
 struct RecordedRun {
     std::vector<engine::HealthEvent> events;
     RecorderCounters counters;

@@ -4,11 +4,6 @@
 // recorded engine run (sigma, health and published value, sample for sample).
 #include <doctest/doctest.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <string>
 #include <vector>
@@ -22,44 +17,15 @@
 #include "bridge/replay/recording.hpp"
 #include "bridge/replay/replayer.hpp"
 #include "drivers/can/loopback.hpp"
+#include "tests/bridge/port_fixture.hpp"
 #include "tests/bridge/record_fixture.hpp"
 
 using namespace hilgate;
+using namespace hilgate::engine::test;
 
 namespace {
 
 constexpr double kFt = 0.3048;  // m, exactly
-
-struct Host final : engine::PortHost {
-    double clock_s() const override { return 5.0; }
-    double speed() const override { return 1.0; }
-    void on_measurement(std::size_t, const engine::Measurement& m) override { measurements.push_back(m); }
-    bool wants_frames() const override { return false; }
-    void on_frame(const engine::FrameRecord&) override {}
-    void on_event(std::string_view) override {}
-    std::vector<engine::Measurement> measurements;
-};
-
-int free_tcp_port() {
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t len = sizeof a;
-    ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-    ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-    ::close(fd);
-    return ntohs(a.sin_port);
-}
-
-template <class F>
-void run_until(engine::EventLoop& loop, F done) {
-    int ticks = 0;
-    loop.every(5'000'000, [&](std::uint64_t) {
-        if (done() || ++ticks > 200) loop.stop();
-    });
-    loop.run();
-}
 
 // Baro altitude as a CANaerospace LONG in feet (standard id 320 is in metres) and test-set altitude as a
 // Modbus i32 of half feet; `can_type` / `modbus_type` FLOAT / f32 make the twin without quantisation.
@@ -115,19 +81,6 @@ source = { bus = "test-set", address = 0, type = ")" +
 }
 
 // A CANaerospace frame by hand: id, node, data type, service 0, message code, big-endian data.
-can::CanFrame canas_frame(std::uint16_t id, std::uint8_t type, std::uint8_t code,
-                          std::initializer_list<std::uint8_t> data) {
-    can::CanFrame f;
-    f.id = id;
-    f.len = static_cast<std::uint8_t>(4 + data.size());
-    f.data[0] = 9;
-    f.data[1] = type;
-    f.data[2] = 0;
-    f.data[3] = code;
-    std::size_t i = 4;
-    for (auto d : data) f.data[i++] = d;
-    return f;
-}
 
 struct Row {
     double sigma, published;
@@ -178,10 +131,10 @@ TEST_CASE("replay: a CAN LONG and a Modbus i32 sample carry the resolution the l
     auto peer = can::LoopbackBus::open("hilgate:hgq-can-ports");
     REQUIRE(peer);
     engine::EventLoop loop;
-    Host host;
+    RecordingHost host;
     can.attach(loop, host);
-    REQUIRE((*peer)->send(canas_frame(320, 3, 0, {0x00, 0x00, 0x03, 0xE8})));
-    REQUIRE((*peer)->send(canas_frame(320, 0, 1, {})));
+    REQUIRE((*peer)->send(canas_frame(320, 9, 3, 0, {0x00, 0x00, 0x03, 0xE8})));
+    REQUIRE((*peer)->send(canas_frame(320, 9, 0, 1, {})));
     run_until(loop, [&] { return host.measurements.size() >= 2; });
     REQUIRE(host.measurements.size() == 2);
     const auto& live = host.measurements[0];
@@ -204,7 +157,7 @@ TEST_CASE("replay: a CAN LONG and a Modbus i32 sample carry the resolution the l
     modbus.bind_input(1, config.parameters[1], *config.parameters[1].source);
     modbus.start();
     engine::EventLoop modbus_loop;
-    Host modbus_host;
+    RecordingHost modbus_host;
     modbus.attach(modbus_loop, modbus_host);
     modbus.emulate(1, 0.0, 1000 * kFt, {});
     run_until(modbus_loop, [&] { return !modbus_host.measurements.empty(); });
