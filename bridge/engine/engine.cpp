@@ -172,13 +172,16 @@ void Engine::on_frame(const FrameRecord& f) {
     for (auto* o : observers_) o->on_frame(f);
 }
 
+void Engine::refresh_fault_windows() {
+    if (campaign_->revision() == windows_revision_) return;  // off the tick path: only when the campaign changed
+    windows_ = campaign_->windows();
+    windows_revision_ = campaign_->revision();
+    fault_active_.resize(windows_.size(), false);
+}
+
 void Engine::report_faults() {
-    if (campaign_->revision() != windows_revision_) {  // off the tick path: only when the campaign changed
-        windows_ = campaign_->windows();
-        windows_revision_ = campaign_->revision();
-    }
+    refresh_fault_windows();
     const auto& windows = windows_;
-    fault_active_.resize(windows.size(), false);
     for (std::size_t i = 0; i < windows.size(); ++i) {
         const bool active = now_s_ >= windows[i].start_s && now_s_ < windows[i].end_s;
         if (active == fault_active_[i]) continue;
@@ -265,6 +268,7 @@ void Engine::run() {
         const auto status_ns = static_cast<std::int64_t>(1e9 / config_->bench.status_rate_hz);
         loop_.every(status_ns, [this](std::uint64_t) { status_printer_(); });
     }
+    refresh_fault_windows();  // before the first tick, which may come after the first frames
     loop_.run();
     for (auto& port : ports_) port->stop();  // pollers stop: the final table, record and report agree
 }

@@ -80,6 +80,7 @@ private:
     BusPort& port_of(const config::Binding& b) const;
     void publish(std::size_t parameter, const Decision& d);
     void report_events();
+    void refresh_fault_windows();
     void report_faults();
     void model_tick(std::uint64_t expirations);
     bool emulated_words_in_flight() const;

@@ -15,6 +15,7 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <new>
@@ -217,21 +218,25 @@ Counted count_steady_state(const config::BridgeConfig& config, bool with_observe
         t_counted = true;
         e.run();
     });
+    // The warm-up also spans model ticks (every 10 ms): on a loaded machine 500 words can go by before one.
     constexpr unsigned kWarmup = 500, kFrames = 4000;
+    constexpr auto kWarmupTime = std::chrono::milliseconds(300);
     Counted c;
     bool ok = true;
-    for (unsigned i = 0; ok && i < kWarmup; ++i) ok = ping(i);
+    const auto warmup_end = std::chrono::steady_clock::now() + kWarmupTime;
+    unsigned warmup = 0;
+    for (; ok && (warmup < kWarmup || std::chrono::steady_clock::now() < warmup_end); ++warmup) ok = ping(warmup);
     const std::uint64_t a0 = g_allocations.load(), f0 = g_frees.load();
     g_traced = 0;
     g_tracing = true;
-    for (unsigned i = kWarmup; ok && i < kWarmup + kFrames; ++i, ++c.frames) ok = ping(i);
+    for (unsigned i = warmup; ok && i < warmup + kFrames; ++i, ++c.frames) ok = ping(i);
     c.allocations = g_allocations.load() - a0;
     c.frees = g_frees.load() - f0;
     g_tracing = false;
     pthread_kill(loop.native_handle(), SIGTERM);  // blocked there, read by the loop's signalfd: a clean stop
     loop.join();
     CHECK(ok);
-    if (with_observer) CHECK(observer.samples >= kWarmup + kFrames);
+    if (with_observer) CHECK(observer.samples >= warmup + kFrames);
     return c;
 }
 
