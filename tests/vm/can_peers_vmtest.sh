@@ -5,8 +5,33 @@ set -euo pipefail
 T="$(mktemp -d)"
 PY=/usr/bin/python3
 pass() { echo "PASS: $*"; }
-frames() { awk '{print $3}' "$1"; }  # the ID#DATA column of a candump log
+SYNC=1FFFFFFF  # start_candump's marker frame (extended id, no data): dropped from what the checks compare
+frames() { awk -v s="$SYNC#" '$3 != s {print $3}' "$1"; }  # the ID#DATA column of a candump log
+no_sync() { grep -v " $SYNC#" "$1" || true; }
 stop() { kill -INT "$@" 2>/dev/null || true; wait "$@" 2>/dev/null || true; }
+# Starts candump -L on the interfaces into OUT (line-buffered, a deep receive queue) and returns once it has
+# heard a marker frame on each: on a loaded TCG VM a fixed sleep missed the first frames. Sets cd_pid.
+start_candump() {
+    local out=$1 ifc
+    shift
+    stdbuf -oL candump -L -r 8000000 "$@" > "$out" &
+    cd_pid=$!
+    for ifc in "$@"; do
+        for _ in $(seq 200); do
+            cansend "$ifc" "$SYNC#"
+            grep -qs " $ifc $SYNC#" "$out" && continue 2
+            sleep 0.05
+        done
+        echo "FAIL: candump on $ifc never started"; exit 1
+    done
+}
+# Waits (up to 20 s) until the frames of LOG on IFACE, marker frames aside, number at least N.
+wait_frames() {
+    for _ in $(seq 400); do
+        (( $(awk -v i="$2" -v s="$SYNC#" '$2 == i && $3 != s' "$1" | wc -l) >= $3 )) && return 0
+        sleep 0.05
+    done
+}
 # Waits until FILE exists and contains PATTERN (monitor opens --log after its socket; the forwarder says ready).
 wait_for() {
     for _ in $(seq 300); do
@@ -17,21 +42,22 @@ wait_for() {
 }
 
 # 1. cangen -> hilgate (monitor --log) and candump side by side: the same frames with the same kernel timestamps.
+start_candump "$T/cd.log" vcan0
 "$HILGATE" monitor can vcan0 --json --duration 6 --log "$T/hg.log" > "$T/mon.json" &
 mon=$!
-candump -L vcan0 > "$T/cd.log" &
-cd_pid=$!
 wait_for "$T/hg.log"
 sleep 0.2
 cangen vcan0 -n 400 -g 1 -L 8
 cangen vcan0 -n 100 -g 1 -e
 cangen vcan0 -n 100 -g 1 -f
 cangen vcan0 -n 50 -g 1 -R
-sleep 0.5
+wait_frames "$T/cd.log" vcan0 650
 stop $cd_pid
 wait $mon
-[[ "$(wc -l < "$T/cd.log")" == 650 ]] || { echo "candump saw $(wc -l < "$T/cd.log") frames, not 650"; exit 1; }
-diff "$T/cd.log" "$T/hg.log" > "$T/diff" || { head "$T/diff"; echo "FAIL: hilgate's log differs from candump -L"; exit 1; }
+no_sync "$T/cd.log" > "$T/cd_frames.log"
+[[ "$(wc -l < "$T/cd_frames.log")" == 650 ]] || { echo "candump saw $(wc -l < "$T/cd_frames.log") frames, not 650"; exit 1; }
+diff "$T/cd_frames.log" "$T/hg.log" > "$T/diff" ||
+    { head "$T/diff"; echo "FAIL: hilgate's log differs from candump -L"; exit 1; }
 $PY - "$T/mon.json" <<'PY'
 import json, sys
 last = [json.loads(l) for l in open(sys.argv[1])][-1]
@@ -42,13 +68,12 @@ PY
 pass "cangen -> hilgate monitor: 650 frames, log identical to candump -L (ids, data, kernel timestamps)"
 
 # 2. hilgate's recording replays through canplayer unchanged (onto vcan1, recorded by candump).
-candump -L vcan1 > "$T/replay.log" &
-cd_pid=$!
-sleep 0.5
+start_candump "$T/replay.log" vcan1
 canplayer -I "$T/hg.log" vcan1=vcan0
-sleep 0.5
+wait_frames "$T/replay.log" vcan1 650
 stop $cd_pid
-diff <(frames "$T/hg.log") <(frames "$T/replay.log") > /dev/null || { echo "FAIL: replay differs"; exit 1; }
+diff <(frames "$T/hg.log") <(frames "$T/replay.log") > "$T/diff" ||
+    { head "$T/diff"; echo "FAIL: replay differs ($(frames "$T/replay.log" | wc -l) of 650 frames heard)"; exit 1; }
 pass "hilgate's candump-format recording replays through canplayer frame for frame"
 
 # 3. canplayer replays a hand-made CANaerospace log into hilgate: values, names and message-code errors.
@@ -73,17 +98,17 @@ pass "canplayer -> hilgate --canaerospace: values, units, 1 lost and 1 repeated 
 # 4. cangen -> hilgate's forwarder (SocketCanBus in and out) -> candump: every frame, in order.
 "$HILGATE_CAN_FORWARD" --forward vcan0:vcan1 --raw --duration 6 > "$T/fwd.json" 2> "$T/fwd.err" &
 fwd=$!
-candump -L vcan0 vcan1 > "$T/both.log" &
-cd_pid=$!
 wait_for "$T/fwd.err" ready
+start_candump "$T/both.log" vcan0 vcan1
 cangen vcan0 -n 500 -g 1 -f -b
 cangen vcan0 -n 500 -g 1 -e
-sleep 0.5
+wait_frames "$T/both.log" vcan1 1000
 stop $cd_pid
 wait $fwd
-diff <(awk '$2=="vcan0"{print $3}' "$T/both.log") <(awk '$2=="vcan1"{print $3}' "$T/both.log") > /dev/null ||
+diff <(awk -v s="$SYNC#" '$2=="vcan0" && $3 != s {print $3}' "$T/both.log") \
+    <(awk -v s="$SYNC#" '$2=="vcan1" && $3 != s {print $3}' "$T/both.log") > /dev/null ||
     { echo "FAIL: forwarded frames differ"; exit 1; }
-[[ "$(awk '$2=="vcan1"' "$T/both.log" | wc -l)" == 1000 ]] || { echo "FAIL: not 1000 frames forwarded"; exit 1; }
+[[ "$(awk -v s="$SYNC#" '$2=="vcan1" && $3 != s' "$T/both.log" | wc -l)" == 1000 ]] || { echo "FAIL: not 1000 frames forwarded"; exit 1; }
 pass "cangen -> SocketCanBus forwarder -> candump: 1000 FD/extended frames in order"
 
 # 5. python-can as an independent sender and receiver, through the CANaerospace decode -> republish path.
