@@ -87,6 +87,7 @@ struct Options {
     std::string keep_dir;                    // keep the generated configuration and logs here
     int fifo_harness = 0, fifo_hilgate = 0;  // > 0: SCHED_FIFO at this priority (as chrt -f)
     bool baseline = false;  // a bare byte forwarder instead of hilgate: what the ptys and the machine cost
+    std::string frame_path_cpus, worker_cpus;  // hilgate's [bench] thread placement (empty: any CPU)
     LoadPlan load;
 };
 
@@ -130,7 +131,10 @@ std::string read_text(const std::string& path) {
 std::string make_config(const std::vector<Channel>& channels, const Options& o, const std::string& dir) {
     std::ostringstream c;
     c << "[bench]\nname = \"latency\"\nspeed = 1\nduration_s = 0\nmodel_rate_hz = " << o.load.model_rate_hz
-      << "\nrun_dir = \"" << dir << "/runs\"\ncontrol_socket = \"" << dir << "/control.sock\"\n\n";
+      << "\nrun_dir = \"" << dir << "/runs\"\ncontrol_socket = \"" << dir << "/control.sock\"\n";
+    if (!o.frame_path_cpus.empty()) c << "frame_path_cpus = \"" << o.frame_path_cpus << "\"\n";
+    if (!o.worker_cpus.empty()) c << "worker_cpus = \"" << o.worker_cpus << "\"\n";
+    c << '\n';
     const char* sensors[][2] = {{"adc", "air_data"}, {"baro", "baro_altimeter"}, {"ra", "radio_altimeter"},
                                 {"hdg", "heading"},  {"doppler", "doppler"},     {"gnss", "gnss"},
                                 {"ins", "ins"}};
@@ -481,7 +485,12 @@ Options parse_options(int argc, char** argv) {
             o.fifo_harness = std::stoi(value());
         else if (a == "--fifo-hilgate")
             o.fifo_hilgate = std::stoi(value());
-        else if (a == "--baseline")
+        else if (a == "--cpus") {  // FRAME:WORKERS, CPU lists each: hilgate's thread placement
+            const std::string v = value();
+            const auto colon = v.find(':');
+            if (colon == std::string::npos) throw std::runtime_error("--cpus FRAME_PATH:WORKERS, e.g. 0:1");
+            o.frame_path_cpus = v.substr(0, colon), o.worker_cpus = v.substr(colon + 1);
+        } else if (a == "--baseline")
             o.baseline = true;
         else if (a == "--can-buses")
             o.load.can_buses = std::stoi(value());
@@ -519,6 +528,10 @@ void print_plan(const Options& o, const std::vector<Stream>& schedule) {
         o.fifo_harness > 0 ? "SCHED_FIFO" : "SCHED_OTHER", o.fifo_hilgate > 0 ? "SCHED_FIFO" : "SCHED_OTHER",
         o.runs, o.measure_s);
     if (o.baseline) return;
+    if (!o.frame_path_cpus.empty() || !o.worker_cpus.empty())
+        std::printf("hilgate threads: frame path on CPUs %s, workers on CPUs %s\n",
+                    o.frame_path_cpus.empty() ? "any" : o.frame_path_cpus.c_str(),
+                    o.worker_cpus.empty() ? "any" : o.worker_cpus.c_str());
     std::printf(
         "load: %d CAN buses (loopback) x %d emulated parameters at %.0f Hz model ticks = %.0f frames/s each, "
         "republished on %d readback buses; %d Modbus TCP devices (hilgate emulate modbus) polled at %.0f "

@@ -15,6 +15,7 @@
 #include "bridge/record/sqlite_recorder.hpp"
 #include "bridge/mqtt/mqtt_publisher.hpp"
 #include "bridge/report/html_report.hpp"
+#include "drivers/sched/placement.hpp"
 #include <chrono>
 #include <ctime>
 #include <fstream>
@@ -63,6 +64,11 @@ void write_report(const std::string& db_path) {
     std::ofstream(base.string() + ".json") << report::json_summary(run, options).dump(2) << '\n';
 }
 
+void check_cpus(const config::BridgeConfig& config, std::string_view key, const std::vector<int>& cpus) {
+    if (auto ok = sched::check_cpus(cpus); !ok)
+        throw std::runtime_error(config.path + ": [bench] " + std::string(key) + ": " + ok.error());
+}
+
 // Runs the engine with a live status: a full-screen table on a terminal, a heartbeat line otherwise.
 int run_engine(config::BridgeConfig config, const EngineOptions& options, bool verdict_sets_exit) {
     engine::RunOptions run;
@@ -72,6 +78,11 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
     // Before any thread exists (bus servers, pollers, the recorder, MQTT): they inherit the blocked mask, so
     // Ctrl-C reaches the engine's signalfd and the run ends cleanly instead of killing the process mid-record.
     engine::EventLoop::block_stop_signals();
+    check_cpus(config, "worker_cpus", config.bench.worker_cpus);
+    check_cpus(config, "frame_path_cpus", config.bench.frame_path_cpus);
+    // Before the first worker starts. Without worker_cpus they keep the CPUs the process started with, also
+    // those started later by a pinned frame path.
+    sched::set_worker_cpus(config.bench.worker_cpus.empty() ? sched::this_thread_cpus() : config.bench.worker_cpus);
     engine::Engine e(config, run);
     std::unique_ptr<record::SqliteRecorder> recorder;
     std::string db_path;
@@ -101,6 +112,10 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
     std::cerr << '\n';
     for (const auto& p : e.ports()) std::cerr << "  bus " << p->config().name << ": " << p->describe() << '\n';
     if (mqtt) std::cerr << "  mqtt: " << mqtt->describe() << '\n';
+    if (auto pinned = sched::pin_this_thread(config.bench.frame_path_cpus); !pinned)
+        throw std::runtime_error(config.path + ": [bench] frame_path_cpus: " + pinned.error());
+    if (auto fifo = sched::set_fifo_priority(config.bench.frame_path_priority); !fifo)
+        throw std::runtime_error(config.path + ": [bench] frame_path_priority: " + fifo.error());
     e.run();
     std::cout << (tty ? "\x1b[H\x1b[2J" : "") << engine::status_table(e) << '\n';
     auto summary = engine::summarise(e);
@@ -174,7 +189,7 @@ std::string run_manual() {
     return R"(hilgate run - run a bench: read sensors, validate against the models, correct, fault, republish
 
 SYNOPSIS
-  hilgate run CONFIG [--duration S] [--speed X] [--no-status]
+  hilgate run CONFIG [--duration S] [--speed X] [--no-status] [--record FILE | --no-record] [--control SOCKET]
 
 DESCRIPTION
   Opens every bus of CONFIG, steps the truth source and the sensor models, and for every parameter:
@@ -188,6 +203,12 @@ DESCRIPTION
   Modes are configuration: emulated buses (emulate = true) make a simulation; sources without publish
   make a validation run; sources with publish make a man-in-the-middle gateway.
   See examples/demo.toml (also `hilgate demo --print-config`) for every section.
+
+  Threads: the event loop (frames in, decisions, frames out) is the main thread; the recorder's writer,
+  MQTT and the Modbus pollers and servers are worker threads named hg-* (see them with top -H). On a bench
+  PC, [bench] frame_path_cpus and worker_cpus (CPU lists: "2", "2-3,5") keep them apart, and
+  frame_path_priority = 1..99 runs the event loop at SCHED_FIFO (root or CAP_SYS_NICE). A CPU the
+  machine does not have, or a priority not permitted, stops the run at start with exit 2.
 
 EXIT STATUS
   0 the run ended; 2 the configuration is wrong (file:line: message) or a device cannot be opened.

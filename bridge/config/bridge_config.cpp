@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include "bridge/config/toml_reader.hpp"
+#include "drivers/sched/cpu_list.hpp"
 #include "models/sensors/sensor_model.hpp"
 
 namespace hilgate::config {
@@ -35,12 +36,23 @@ const toml::array* array_of_tables(const toml::table& doc, std::string_view key)
     return node->as_array();
 }
 
+// A CPU list key: "2" or "2-3,5", as taskset -c writes it.
+std::vector<int> cpu_list(const toml::table& t, std::string_view key) {
+    const toml::node* node = t.get(key);
+    if (!node) return {};
+    const auto text = node->value_exact<std::string>();
+    if (!text) fail_at(*node, "'" + std::string(key) + "' is a CPU list in quotes, like \"2\" or \"2-3,5\"");
+    auto cpus = sched::parse_cpu_list(*text);
+    if (!cpus) fail_at(*node, "'" + std::string(key) + "': " + cpus.error());
+    return *cpus;
+}
+
 BenchConfig parse_bench(const toml::table& doc) {
     BenchConfig b;
     const toml::table* t = doc.get_as<toml::table>("bench");
     if (!t) return b;
     check_keys(*t, {"name", "speed", "duration_s", "model_rate_hz", "status_rate_hz", "run_dir", "control_socket", "seed",
-                    "latency_allowance_ms"},
+                    "latency_allowance_ms", "frame_path_cpus", "worker_cpus", "frame_path_priority"},
                "[bench]");
     b.name = get<std::string>(*t, "name").value_or(b.name);
     b.speed = get<double>(*t, "speed").value_or(b.speed);
@@ -53,6 +65,12 @@ BenchConfig parse_bench(const toml::table& doc) {
     if (auto seed = get<std::int64_t>(*t, "seed")) {
         if (*seed < 0) fail_at(*t->get("seed"), "seed must be >= 0");
         b.seed = static_cast<std::uint64_t>(*seed);
+    }
+    b.frame_path_cpus = cpu_list(*t, "frame_path_cpus");
+    b.worker_cpus = cpu_list(*t, "worker_cpus");
+    if (auto p = get<std::int64_t>(*t, "frame_path_priority")) {
+        if (*p < 0 || *p > 99) fail_at(*t->get("frame_path_priority"), "frame_path_priority must be 0..99 (0: normal scheduling)");
+        b.frame_path_priority = static_cast<int>(*p);
     }
     if (!(b.speed > 0 && b.speed <= 1000)) fail_at(*t->get("speed"), "speed must be in (0, 1000]");
     if (b.duration_s < 0) fail_at(*t->get("duration_s"), "duration_s must be >= 0");

@@ -78,6 +78,10 @@ struct BenchConfig {
     double latency_allowance_ms = 50;  // wall-clock transport latency tolerated on top of a stream's max interval
     std::string run_dir = "runs";  // where the record and report go
     std::string control_socket;    // empty: none
+    // Thread placement (a CPU list each, "2" or "2-3"; empty: any CPU). frame_path_cpus: the event loop
+    // (frames in, decisions, frames out); worker_cpus: every other thread (recorder, MQTT, Modbus workers).
+    std::vector<int> frame_path_cpus, worker_cpus;
+    int frame_path_priority = 0;  // SCHED_FIFO priority of the event loop, 1..99 (CAP_SYS_NICE); 0: normal
 };
 
 // [mqtt]: publish corrected values and health to a broker, take commands from it. Topics are

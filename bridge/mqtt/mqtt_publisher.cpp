@@ -1,4 +1,5 @@
 #include "bridge/mqtt/mqtt_publisher.hpp"
+#include "drivers/sched/placement.hpp"
 
 #include <mosquitto.h>
 
@@ -66,8 +67,14 @@ MqttPublisher::MqttPublisher(const config::BridgeConfig& bridge, CommandHandler 
         mosquitto_destroy(mosq_);
         throw;
     }
-    drain_ = std::thread([this] { drain_loop(); });
-    network_ = std::thread([this] { network_loop(); });
+    drain_ = std::thread([this] {
+        sched::enter_worker_thread("hg-mqtt-out");
+        drain_loop();
+    });
+    network_ = std::thread([this] {
+        sched::enter_worker_thread("hg-mqtt-net");
+        network_loop();
+    });
 }
 
 void MqttPublisher::configure() {

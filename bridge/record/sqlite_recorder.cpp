@@ -1,4 +1,5 @@
 #include "bridge/record/sqlite_recorder.hpp"
+#include "drivers/sched/placement.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -101,7 +102,10 @@ SqliteRecorder::SqliteRecorder(std::unique_ptr<Database> db, std::string path, s
     auto q = db_->prepare("SELECT name FROM parameters ORDER BY idx");
     while (q.step()) names_.push_back(q.text(0));
     names_.resize(parameters);
-    writer_ = std::thread([this] { writer_loop(); });
+    writer_ = std::thread([this] {
+        sched::enter_worker_thread("hg-record");
+        writer_loop();
+    });
 }
 
 SqliteRecorder::~SqliteRecorder() {

@@ -1,4 +1,5 @@
 #include "drivers/libmodbus/link_worker.hpp"
+#include "drivers/sched/placement.hpp"
 
 #include <poll.h>
 #include <pthread.h>
@@ -50,7 +51,10 @@ std::uint32_t LinkWorker::add(DeviceSettings settings, std::vector<Block> blocks
 }
 
 void LinkWorker::start() {
-    thread_ = std::thread([this] { run(); });
+    thread_ = std::thread([this] {
+        sched::enter_worker_thread("hg-modbus-poll");
+        run();
+    });
 }
 
 void LinkWorker::stop() {

@@ -1,4 +1,5 @@
 #include "drivers/libmodbus/server.hpp"
+#include "drivers/sched/placement.hpp"
 
 #include <poll.h>
 #include <sys/eventfd.h>
@@ -161,7 +162,10 @@ tl::expected<void, std::string> ModbusServer::start_rtu(const RtuSlaveSettings& 
     if (modbus_connect(rtu_ctx_) != 0) return tl::unexpected(describe(link) + ": " + modbus_strerror(errno));
     if (auto mode = apply_serial_mode(rtu_ctx_, link); !mode) return tl::unexpected(mode.error());
     modbus_set_indication_timeout(rtu_ctx_, 0, 200000);  // wake up to notice stop()
-    rtu_thread_ = std::thread([this, slave = settings.slave] { rtu_loop(rtu_ctx_, slave); });
+    rtu_thread_ = std::thread([this, slave = settings.slave] {
+        sched::enter_worker_thread("hg-modbus-rtu");
+        rtu_loop(rtu_ctx_, slave);
+    });
     return {};
 }
 

@@ -1,4 +1,5 @@
 #include "drivers/libmodbus/tcp_server_loop.hpp"
+#include "drivers/sched/placement.hpp"
 
 #include <fcntl.h>
 #include <netinet/in.h>
@@ -198,7 +199,10 @@ tl::expected<void, std::string> ModbusServer::start_tcp(const TcpServerSettings&
     getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
     tcp_port_ = ntohs(addr.sin_port);
     tcp_ = std::make_unique<TcpServerLoop>(*this, fd, stop_fd_, settings.max_clients);
-    tcp_thread_ = std::thread([this] { tcp_->run(); });
+    tcp_thread_ = std::thread([this] {
+        sched::enter_worker_thread("hg-modbus-tcp");
+        tcp_->run();
+    });
     return {};
 }
 

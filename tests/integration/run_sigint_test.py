@@ -3,27 +3,17 @@
 stopped by a signal, and the record is finished (meta complete = 1, interrupted = 1) with its report beside
 it, and its verdict is INCOMPLETE (faults not reached). The recorder, Modbus and poller threads must not take
 the signal and kill the process."""
-import os, re, signal, socket, sqlite3, subprocess, sys, tempfile, time
+import os, signal, sqlite3, subprocess, sys, tempfile, time
+
+from demo_bench import write_demo_bench
 
 h = os.environ["HILGATE"]
-src = os.environ["HILGATE_SOURCE_DIR"]
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    return s.getsockname()[1]
-
 
 with tempfile.TemporaryDirectory(dir=os.environ.get("HILGATE_BUILD_DIR")) as d:
-    text = open(os.path.join(src, "examples/demo.toml")).read()
-    text = text.replace("/tmp/hilgate-demo", d).replace("port = 15020", "port = 0")
-    text = text.replace("port = 15021", f"port = {free_port()}")
-    with open(os.path.join(d, "bench.toml"), "w") as f:
-        f.write(text)
+    bench = write_demo_bench(d)
     for sig in (signal.SIGINT, signal.SIGTERM):
         db = os.path.join(d, f"run-{sig.name}.db")
-        p = subprocess.Popen([h, "run", os.path.join(d, "bench.toml"), "--no-status", "--record", db],
+        p = subprocess.Popen([h, "run", bench, "--no-status", "--record", db],
                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         time.sleep(4)
         p.send_signal(sig)
