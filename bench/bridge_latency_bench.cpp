@@ -37,6 +37,7 @@
 #include "drivers/arinc429/codec.hpp"
 #include "drivers/arinc429/framer_cobs.hpp"
 #include "drivers/arinc429/label_db.hpp"
+#include "drivers/sched/cpu_list.hpp"
 
 using namespace hilgate;
 using namespace hilgate::bench;
@@ -88,6 +89,7 @@ struct Options {
     int fifo_harness = 0, fifo_hilgate = 0;  // > 0: SCHED_FIFO at this priority (as chrt -f)
     bool baseline = false;  // a bare byte forwarder instead of hilgate: what the ptys and the machine cost
     std::string frame_path_cpus, worker_cpus;  // hilgate's [bench] thread placement (empty: any CPU)
+    std::vector<int> harness_cpus;  // the harness and its peers (the rest of the bench) on these CPUs
     LoadPlan load;
 };
 
@@ -158,6 +160,12 @@ pid_t start_hilgate(const Options& o, const std::string& dir, bool record) {
         dup2(err, 2);
         const sched_param sp{o.fifo_hilgate};
         sched_setscheduler(0, o.fifo_hilgate > 0 ? SCHED_FIFO : SCHED_OTHER, &sp);
+        if (!o.harness_cpus.empty()) {  // off the harness's CPUs: hilgate places its own threads
+            cpu_set_t all;
+            CPU_ZERO(&all);
+            for (int c = 0; c < CPU_SETSIZE; ++c) CPU_SET(c, &all);
+            sched_setaffinity(0, sizeof all, &all);
+        }
         // The harness stops it with SIGINT; the duration is only a backstop (the summary would then say so).
         const double backstop_s = o.warmup_s + o.measure_s + 60;
         std::vector<std::string> args{o.hilgate,     "run",        dir + "/latency.toml",
@@ -485,11 +493,18 @@ Options parse_options(int argc, char** argv) {
             o.fifo_harness = std::stoi(value());
         else if (a == "--fifo-hilgate")
             o.fifo_hilgate = std::stoi(value());
-        else if (a == "--cpus") {  // FRAME:WORKERS, CPU lists each: hilgate's thread placement
-            const std::string v = value();
+        else if (a == "--cpus") {  // FRAME:WORKERS[:HARNESS], CPU lists: hilgate's placement, then the harness's
+            std::string v = value();
             const auto colon = v.find(':');
-            if (colon == std::string::npos) throw std::runtime_error("--cpus FRAME_PATH:WORKERS, e.g. 0:1");
-            o.frame_path_cpus = v.substr(0, colon), o.worker_cpus = v.substr(colon + 1);
+            if (colon == std::string::npos) throw std::runtime_error("--cpus FRAME_PATH:WORKERS[:HARNESS], e.g. 0:1:1");
+            o.frame_path_cpus = v.substr(0, colon), v = v.substr(colon + 1);
+            const auto second = v.find(':');
+            o.worker_cpus = v.substr(0, second);
+            if (second != std::string::npos) {
+                auto h = hilgate::sched::parse_cpu_list(v.substr(second + 1));
+                if (!h) throw std::runtime_error("--cpus: harness CPUs: " + h.error());
+                o.harness_cpus = *h;
+            }
         } else if (a == "--baseline")
             o.baseline = true;
         else if (a == "--can-buses")
@@ -529,9 +544,10 @@ void print_plan(const Options& o, const std::vector<Stream>& schedule) {
         o.runs, o.measure_s);
     if (o.baseline) return;
     if (!o.frame_path_cpus.empty() || !o.worker_cpus.empty())
-        std::printf("hilgate threads: frame path on CPUs %s, workers on CPUs %s\n",
+        std::printf("hilgate threads: frame path on CPUs %s, workers on CPUs %s; harness on CPUs %s\n",
                     o.frame_path_cpus.empty() ? "any" : o.frame_path_cpus.c_str(),
-                    o.worker_cpus.empty() ? "any" : o.worker_cpus.c_str());
+                    o.worker_cpus.empty() ? "any" : o.worker_cpus.c_str(),
+                    o.harness_cpus.empty() ? "any" : hilgate::sched::to_cpu_list(o.harness_cpus).c_str());
     std::printf(
         "load: %d CAN buses (loopback) x %d emulated parameters at %.0f Hz model ticks = %.0f frames/s each, "
         "republished on %d readback buses; %d Modbus TCP devices (hilgate emulate modbus) polled at %.0f "
@@ -544,6 +560,12 @@ int harness(int argc, char** argv) {
     const Options o = parse_options(argc, argv);
     const auto schedule = load_schedule(o.schedule);
     if (o.fifo_harness > 0) set_fifo(o.fifo_harness);  // inherited by the harness's threads
+    if (!o.harness_cpus.empty()) {  // inherited by the harness's threads and the peers it starts
+        cpu_set_t set;
+        CPU_ZERO(&set);
+        for (int c : o.harness_cpus) CPU_SET(c, &set);
+        if (sched_setaffinity(0, sizeof set, &set) != 0) throw std::runtime_error("--cpus: harness CPUs refused");
+    }
     print_plan(o, schedule);
     std::vector<RunResult> runs;
     for (int i = 0; i < o.runs; ++i)

@@ -31,10 +31,13 @@ tl::expected<std::vector<int>, std::string> parse_cpu_list(std::string_view text
         const std::string_view part = text.substr(start, comma - start);
         const std::size_t dash = part.find('-');
         int first = 0, last = 0;
-        const bool ok = dash == std::string_view::npos
-                            ? parse_cpu(part, first) && (last = first, true)
-                            : parse_cpu(part.substr(0, dash), first) &&
-                                  parse_cpu(part.substr(dash + 1), last) && first <= last;
+        bool ok = false;
+        if (dash == std::string_view::npos) {
+            ok = parse_cpu(part, first);
+            last = first;
+        } else {
+            ok = parse_cpu(part.substr(0, dash), first) && parse_cpu(part.substr(dash + 1), last) && first <= last;
+        }
         if (!ok)
             return tl::unexpected("'" + std::string(trim(part)) + "' is not a CPU (0-" +
                                   std::to_string(kMaxCpu) + ") or a range like 2-3");
