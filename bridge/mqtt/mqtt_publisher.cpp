@@ -1,5 +1,4 @@
 #include "bridge/mqtt/mqtt_publisher.hpp"
-#include "drivers/sched/placement.hpp"
 
 #include <mosquitto.h>
 
@@ -12,6 +11,7 @@
 #include <stdexcept>
 
 #include "bridge/config/config_error.hpp"
+#include "drivers/sched/placement.hpp"
 
 namespace hilgate::mqtt {
 

@@ -1,5 +1,4 @@
 #include "bridge/record/sqlite_recorder.hpp"
-#include "drivers/sched/placement.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -14,6 +13,7 @@
 #include "bridge/engine/event_loop.hpp"
 #include "bridge/record/schema.hpp"
 #include "bridge/record/sqlite_db.hpp"
+#include "drivers/sched/placement.hpp"
 
 namespace hilgate::record {
 

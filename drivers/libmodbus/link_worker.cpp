@@ -1,5 +1,4 @@
 #include "drivers/libmodbus/link_worker.hpp"
-#include "drivers/sched/placement.hpp"
 
 #include <poll.h>
 #include <pthread.h>
@@ -11,6 +10,8 @@
 #include <modbus/modbus.h>
 #include <algorithm>
 #include <cerrno>
+
+#include "drivers/sched/placement.hpp"
 
 namespace hilgate::modbus {
 

@@ -1,5 +1,4 @@
 #include "drivers/libmodbus/server.hpp"
-#include "drivers/sched/placement.hpp"
 
 #include <poll.h>
 #include <sys/eventfd.h>
@@ -8,6 +7,7 @@
 #include <cerrno>
 
 #include "drivers/libmodbus/tcp_server_loop.hpp"
+#include "drivers/sched/placement.hpp"
 
 namespace hilgate::modbus {
 

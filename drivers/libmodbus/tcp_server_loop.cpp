@@ -1,5 +1,4 @@
 #include "drivers/libmodbus/tcp_server_loop.hpp"
-#include "drivers/sched/placement.hpp"
 
 #include <fcntl.h>
 #include <netinet/in.h>
@@ -13,6 +12,7 @@
 #include <cerrno>
 
 #include "drivers/libmodbus/server.hpp"
+#include "drivers/sched/placement.hpp"
 
 namespace hilgate::modbus {
 
