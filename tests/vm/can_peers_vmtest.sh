@@ -43,7 +43,7 @@ wait_for() {
 
 # 1. cangen -> hilgate (monitor --log) and candump side by side: the same frames with the same kernel timestamps.
 start_candump "$T/cd.log" vcan0
-"$HILGATE" monitor can vcan0 --json --duration 6 --log "$T/hg.log" > "$T/mon.json" &
+"$HILGATE" monitor can vcan0 --json --log "$T/hg.log" > "$T/mon.json" &  # until told: the VM's pace varies
 mon=$!
 wait_for "$T/hg.log"
 sleep 0.2
@@ -52,8 +52,8 @@ cangen vcan0 -n 100 -g 1 -e
 cangen vcan0 -n 100 -g 1 -f
 cangen vcan0 -n 50 -g 1 -R
 wait_frames "$T/cd.log" vcan0 650
-stop $cd_pid
-wait $mon
+wait_frames "$T/hg.log" vcan0 650  # the monitor flushes its log with every table it prints
+stop $cd_pid $mon
 no_sync "$T/cd.log" > "$T/cd_frames.log"
 [[ "$(wc -l < "$T/cd_frames.log")" == 650 ]] || { echo "candump saw $(wc -l < "$T/cd_frames.log") frames, not 650"; exit 1; }
 diff "$T/cd_frames.log" "$T/hg.log" > "$T/diff" ||
@@ -96,18 +96,17 @@ PY
 pass "canplayer -> hilgate --canaerospace: values, units, 1 lost and 1 repeated frame counted"
 
 # 4. cangen -> hilgate's forwarder (SocketCanBus in and out) -> candump: every frame, in order.
-"$HILGATE_CAN_FORWARD" --forward vcan0:vcan1 --raw --duration 6 > "$T/fwd.json" 2> "$T/fwd.err" &
+"$HILGATE_CAN_FORWARD" --forward vcan0:vcan1 --raw > "$T/fwd.json" 2> "$T/fwd.err" &  # until told
 fwd=$!
 wait_for "$T/fwd.err" ready
 start_candump "$T/both.log" vcan0 vcan1
 cangen vcan0 -n 500 -g 1 -f -b
 cangen vcan0 -n 500 -g 1 -e
 wait_frames "$T/both.log" vcan1 1000
-stop $cd_pid
-wait $fwd
+stop $cd_pid $fwd
 diff <(awk -v s="$SYNC#" '$2=="vcan0" && $3 != s {print $3}' "$T/both.log") \
-    <(awk -v s="$SYNC#" '$2=="vcan1" && $3 != s {print $3}' "$T/both.log") > /dev/null ||
-    { echo "FAIL: forwarded frames differ"; exit 1; }
+    <(awk -v s="$SYNC#" '$2=="vcan1" && $3 != s {print $3}' "$T/both.log") > "$T/diff" ||
+    { head "$T/diff"; cat "$T/fwd.json" "$T/fwd.err"; echo "FAIL: forwarded frames differ"; exit 1; }
 [[ "$(awk -v s="$SYNC#" '$2=="vcan1" && $3 != s' "$T/both.log" | wc -l)" == 1000 ]] || { echo "FAIL: not 1000 frames forwarded"; exit 1; }
 pass "cangen -> SocketCanBus forwarder -> candump: 1000 FD/extended frames in order"
 
