@@ -32,7 +32,8 @@ DESCRIPTION
   object per value: {"device","name","value","unit","status","exception","t_ns"} (status: ok, timeout,
   exception, crc_error, stale, decode_error; t_ns is CLOCK_MONOTONIC at the response). At the end it prints
   one JSON object per device with its counters and the poll-period jitter of each block (|interval - period|,
-  p50 / p99 / max in microseconds, from the capture times).
+  p50 / p99 / max in microseconds, from the capture times), and "realtime": whether its worker runs at the
+  realtime_priority asked for (a refusal is also said on stderr).
   A device table:
     [[device]]
     name = "adc"
@@ -149,11 +150,14 @@ void print_summary(const modbus::ModbusPoller& poller,
             "{{\"device\":\"{}\",\"link\":\"{}\",\"polls\":{},\"ok\":{},\"exceptions\":{},\"timeouts\":{},"
             "\"crc_errors\":{},\"other_errors\":{},\"retries\":{},\"reconnects\":{},\"connect_failures\":{},"
             "\"overruns\":{},\"queue_dropped\":{},\"writes_ok\":{},\"writes_failed\":{},\"stale\":{},"
-            "\"request_jitter\":{},\"response_jitter\":{}}}\n",
+            "\"realtime\":{},\"request_jitter\":{},\"response_jitter\":{}}}\n",
             poller.device(i).name, modbus::describe(poller.device(i).link), c.polls, c.ok, c.exceptions,
             c.timeouts, c.crc_errors, c.other_errors, c.retries, c.reconnects, c.connect_failures, c.overruns,
-            c.queue_dropped, c.writes_ok, c.writes_failed, c.stale ? "true" : "false", percentiles(request),
-            percentiles(capture));
+            c.queue_dropped, c.writes_ok, c.writes_failed, c.stale ? "true" : "false",
+            c.realtime ? "true" : "false", percentiles(request), percentiles(capture));
+        if (const int p = poller.device(i).realtime_priority; p > 0 && !c.realtime)
+            std::cerr << "hilgate modbus poll: device '" << poller.device(i).name << "': realtime_priority " << p
+                      << " was refused (SCHED_FIFO needs root or CAP_SYS_NICE): it polled at normal priority\n";
     }
 }
 

@@ -15,6 +15,7 @@
 #include "bridge/record/sqlite_recorder.hpp"
 #include "bridge/mqtt/mqtt_publisher.hpp"
 #include "bridge/report/html_report.hpp"
+#include "drivers/sched/cpu_list.hpp"
 #include "drivers/sched/placement.hpp"
 #include <chrono>
 #include <ctime>
@@ -112,6 +113,12 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
     std::cerr << '\n';
     for (const auto& p : e.ports()) std::cerr << "  bus " << p->config().name << ": " << p->describe() << '\n';
     if (mqtt) std::cerr << "  mqtt: " << mqtt->describe() << '\n';
+    if (const auto& b = config.bench; !b.frame_path_cpus.empty() || !b.worker_cpus.empty() || b.frame_path_priority) {
+        const auto cpus = [](const std::vector<int>& c) { return c.empty() ? "any" : sched::to_cpu_list(c); };
+        std::cerr << "  threads: frame path on CPU " << cpus(b.frame_path_cpus)
+                  << (b.frame_path_priority ? " at SCHED_FIFO " + std::to_string(b.frame_path_priority) : "")
+                  << ", workers on CPU " << cpus(b.worker_cpus) << '\n';
+    }
     if (auto pinned = sched::pin_this_thread(config.bench.frame_path_cpus); !pinned)
         throw std::runtime_error(config.path + ": [bench] frame_path_cpus: " + pinned.error());
     if (auto fifo = sched::set_fifo_priority(config.bench.frame_path_priority); !fifo)

@@ -76,7 +76,9 @@ bool LinkWorker::enqueue_write(const WriteCommand& command) {
 
 DeviceCounters LinkWorker::counters(std::uint32_t device) const {
     const std::lock_guard lock(counters_mutex_);
-    return devices_[device].counters;
+    DeviceCounters c = devices_[device].counters;
+    c.realtime = realtime_ok_;
+    return c;
 }
 
 bool LinkWorker::wait_until(std::int64_t deadline_ns) {
@@ -98,10 +100,7 @@ void LinkWorker::run() {
     prctl(PR_SET_TIMERSLACK, 1UL);  // the default 50 us slack would show up as poll jitter
     int priority = 0;
     for (const auto& d : devices_) priority = std::max(priority, d.settings.realtime_priority);
-    if (priority > 0) {
-        const sched_param param{std::min(priority, 99)};
-        realtime_ok_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) == 0;
-    }
+    if (priority > 0) realtime_ok_ = sched::set_fifo_priority(std::min(priority, 99)).has_value();
     auto ctx = new_context(link_);
     if (!ctx) return;
     ctx_ = *ctx;

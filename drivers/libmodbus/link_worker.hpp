@@ -70,7 +70,6 @@ class LinkWorker {
     std::atomic<bool> realtime_ok_{false};
 
   public:
-    bool realtime() const { return realtime_ok_; }
 };
 
 std::int64_t monotonic_ns();

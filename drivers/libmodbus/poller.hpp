@@ -61,6 +61,7 @@ struct DeviceCounters {
     std::uint64_t queue_dropped = 0;
     std::uint64_t writes_ok = 0, writes_failed = 0;
     bool stale = false;
+    bool realtime = false;  // its worker runs at the realtime_priority asked for (SCHED_FIFO was permitted)
     std::int64_t last_ok_ns = 0;
 };
 

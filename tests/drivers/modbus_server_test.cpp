@@ -6,10 +6,12 @@
 #include <cerrno>
 #include <chrono>
 #include <functional>
+#include <thread>
 #include <vector>
 
 #include "drivers/libmodbus/poller.hpp"
 #include "drivers/libmodbus/server.hpp"
+#include "drivers/sched/placement.hpp"
 
 using namespace hilgate::modbus;
 
@@ -165,4 +167,28 @@ TEST_CASE("the poller decodes blocks, marks a silent device stale and recovers i
     CHECK(c.reconnects >= 1);
     CHECK(c.writes_ok == 1);
     CHECK(!c.stale);
+}
+
+TEST_CASE(
+    "a device's realtime_priority puts its worker at SCHED_FIFO where permitted, and says when it was not") {
+    bool permitted = false;  // what this process may do, found on a thread of its own
+    std::thread([&] { permitted = hilgate::sched::set_fifo_priority(20).has_value(); }).join();
+    ModbusServer server(bench_map());
+    REQUIRE(server.start_tcp({.bind = "127.0.0.1", .port = 0}));
+    for (const int priority : {0, 20}) {
+        ModbusPoller poller;
+        DeviceSettings d;
+        d.name = "ats";
+        d.link = TcpEndpoint{"127.0.0.1", server.tcp_port()};
+        d.period_ms = 20;
+        d.realtime_priority = priority;
+        d.map = bench_map();
+        const auto id = poller.add_device(d);
+        REQUIRE(id);
+        poller.start();
+        CHECK(drain_until(poller, [](const PollResult& r) { return r.status == Status::ok; }));
+        poller.stop();
+        INFO("realtime_priority " << priority << ", SCHED_FIFO permitted: " << permitted);
+        CHECK(poller.counters(*id).realtime == (priority > 0 && permitted));
+    }
 }

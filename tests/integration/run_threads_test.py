@@ -52,6 +52,9 @@ with tempfile.TemporaryDirectory(dir=os.environ.get("HILGATE_BUILD_DIR")) as d:
         p, out, threads = run_placed(d, placement)
     if p.returncode != 0 or not threads:
         fail(f"exit {p.returncode}", out)
+    said = f"threads: frame path on CPU {frame_cpu}" + (" at SCHED_FIFO 10" if fifo else "") + f", workers on CPU {worker_cpu}"
+    if said not in out:
+        fail(f"the start-up lines do not say '{said}'", out)
     for tid, (name, allowed, policy) in sorted(threads.items()):
         print(f"  {tid} {name:16} CPUs {allowed:6} policy {policy}")
     main = threads[str(p.pid)]
