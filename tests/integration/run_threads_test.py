@@ -12,6 +12,7 @@ h = os.environ["HILGATE"]
 cpus = sorted(os.sched_getaffinity(0))
 frame_cpu, worker_cpu = cpus[0], cpus[-1]  # one CPU each (the same one on a single-CPU machine)
 SCHED_OTHER, SCHED_FIFO, SCHED_IDLE = 0, 1, 5
+EXPECTED = {"hg-record", "hg-modbus-tcp", "hg-modbus-poll"}  # worker threads the demo bench starts
 
 
 def task(pid, tid):
@@ -29,11 +30,17 @@ def fail(message, out=""):
 
 
 def run_placed(d, keys):
-    """Runs the demo bench with `keys` for 5 s, reads its threads back, stops it with SIGINT."""
+    """Runs the demo bench with `keys` until its workers are up, reads its threads back, stops it (SIGINT)."""
     p = subprocess.Popen([h, "run", write_demo_bench(d, keys), "--no-status", "--record", os.path.join(d, "run.db")],
                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    time.sleep(5)  # the emulated Modbus device's poller starts once the first model values are in
-    threads = {tid: task(p.pid, tid) for tid in os.listdir(f"/proc/{p.pid}/task")} if p.poll() is None else {}
+    threads = {}
+    for _ in range(60):  # the emulated Modbus device's poller starts once the first model values are in
+        time.sleep(0.5)
+        if p.poll() is not None:
+            break
+        threads = {tid: task(p.pid, tid) for tid in os.listdir(f"/proc/{p.pid}/task")}
+        if EXPECTED <= {name for name, _, _ in threads.values()}:
+            break
     p.send_signal(signal.SIGINT)
     out, _ = p.communicate(timeout=60)
     return p, out, threads
@@ -62,7 +69,7 @@ with tempfile.TemporaryDirectory(dir=os.environ.get("HILGATE_BUILD_DIR")) as d:
         fail(f"the event loop runs on CPUs {main[1]} at policy {main[2]}, not CPU {frame_cpu} (FIFO: {fifo})", out)
     others = [t for tid, t in threads.items() if tid != str(p.pid)]
     names = sorted(name for name, _, _ in others)
-    for name in ("hg-record", "hg-modbus-tcp", "hg-modbus-poll"):
+    for name in sorted(EXPECTED):
         if name not in names:
             fail(f"no {name} thread among {names}", out)
     unnamed = [name for name in names if not name.startswith("hg-")]
