@@ -77,11 +77,12 @@ diff <(frames "$T/hg.log") <(frames "$T/replay.log") > "$T/diff" ||
 pass "hilgate's candump-format recording replays through canplayer frame for frame"
 
 # 3. canplayer replays a hand-made CANaerospace log into hilgate: values, names and message-code errors.
-"$HILGATE" monitor can vcan2 --canaerospace --json --duration 4 --log "$T/canas.log" > "$T/canas.json" &
+"$HILGATE" monitor can vcan2 --canaerospace --json --log "$T/canas.log" > "$T/canas.json" &  # until told
 mon=$!
 wait_for "$T/canas.log"
 canplayer -I "$HILGATE_SOURCE_DIR/tests/vm/data/canaerospace.log" vcan2=can0
-wait $mon
+wait_frames "$T/canas.log" vcan2 "$(grep -c '^(' "$HILGATE_SOURCE_DIR/tests/vm/data/canaerospace.log")"
+stop $mon
 $PY - "$T/canas.json" <<'PY'
 import json, sys
 last = [json.loads(l) for l in open(sys.argv[1])][-1]
