@@ -96,6 +96,15 @@ const can::MessageDef& find_message(const config::Binding& b, const can::SignalM
     return *m;
 }
 
+// A frame of the message with every signal zero: the image its bound signals are written into.
+can::CanFrame empty_frame(const can::MessageDef& def) {
+    can::CanFrame f;
+    f.id = def.id;
+    f.extended = def.extended;
+    f.len = def.length;
+    return f;
+}
+
 CanBinding dbc_binding(const config::Binding& b, const can::SignalMap* dbc) {
     if (!dbc)
         throw ConfigError(b.file, b.line, "message and signal need a DBC: dbc = \"file.dbc\" on the bus");
@@ -178,11 +187,8 @@ void CanPort::bind_dbc_input(Bound bound, const config::Binding& b) {
         if (!def.extended && input_of_id_[def.id] != 0)
             throw ConfigError(b.file, b.line,
                               "CAN id " + std::to_string(def.id) + " is bound twice on this bus");
-        DbcIn fresh{&def, {}, std::vector<can::SignalValue>(def.signals.size()), std::nullopt, {}, 0};
-        fresh.image.id = def.id;
-        fresh.image.extended = def.extended;
-        fresh.image.len = def.length;
-        dbc_in_.push_back(std::move(fresh));
+        dbc_in_.push_back(
+            {&def, {}, std::vector<can::SignalValue>(def.signals.size()), std::nullopt, empty_frame(def), 0});
         in = dbc_in_.end() - 1;
         if (!def.extended) input_of_id_[def.id] = -static_cast<std::int32_t>(dbc_in_.size());
     }
@@ -202,11 +208,7 @@ std::size_t CanPort::dbc_output(std::uint16_t message) {
     const can::MessageDef& def = dbc_->messages[message];
     for (std::size_t i = 0; i < dbc_out_.size(); ++i)
         if (dbc_out_[i].def == &def) return i;
-    DbcOut out{&def, {}};
-    out.image.id = def.id;
-    out.image.extended = def.extended;
-    out.image.len = def.length;
-    dbc_out_.push_back(out);
+    dbc_out_.push_back({&def, empty_frame(def)});
     return dbc_out_.size() - 1;
 }
 

@@ -139,12 +139,13 @@ std::size_t export_csv(Database& db, const std::string& dir, bool per_parameter)
     }
     if (!per_parameter) return files;
     std::filesystem::create_directories(dir + "/samples");
+    const std::string sql =
+        "SELECT t_capture_s, t_publish_ns, raw, measured, expected, sigma, residual, ratio, health, reasons, "
+        "published, publish_status, substituted" +
+        std::string(db.has_column("samples", "silent") ? ", silent" : "") +
+        " FROM samples WHERE parameter = ? ORDER BY rowid";
     for (auto p = db.prepare("SELECT idx, name FROM parameters ORDER BY idx"); p.step();) {
-        auto q = db.prepare(
-            "SELECT t_capture_s, t_publish_ns, raw, measured, expected, sigma, residual, ratio, health, "
-            "reasons, published, publish_status, substituted" +
-            std::string(db.has_column("samples", "silent") ? ", silent" : "") +
-            " FROM samples WHERE parameter = ? ORDER BY rowid");
+        auto q = db.prepare(sql);
         q.bind(1, p.integer(0));
         auto out = open_out(dir + "/samples/" + file_name(p.text(1)) + ".csv");
         write_query(q, out);

@@ -11,6 +11,7 @@
 #include "bridge/record/frame_block.hpp"
 #include "bridge/record/sqlite_db.hpp"
 #include "bridge/record/sqlite_recorder.hpp"
+#include "drivers/sched/placement.hpp"
 
 namespace hilgate::record {
 
@@ -118,16 +119,12 @@ struct Inserts {
 void SqliteRecorder::demote_writer_if_idle() {
     if (!promoted_.load(std::memory_order_acquire) || stop_.load(std::memory_order_acquire)) return;
     if (samples_.size() > samples_.capacity() / 4 || frames_.size() > frames_.capacity() / 4) return;
-    const sched_param idle{};
-    pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle);
+    sched::set_policy(pthread_self(), SCHED_IDLE);
     promoted_.store(false, std::memory_order_release);  // a producer that promoted meanwhile will again
 }
 
 void SqliteRecorder::writer_loop() {
-    if (background()) {
-        const sched_param idle{};
-        pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle);  // unprivileged: lowering is always allowed
-    }
+    if (background()) sched::set_policy(pthread_self(), SCHED_IDLE);  // unprivileged: lowering is always allowed
     Inserts q(*db_, options_.batch_rows);
     const auto interval = std::chrono::milliseconds(options_.flush_interval_ms);
     for (;;) {

@@ -14,11 +14,11 @@
 //              gate_sigma, confirm_s, recover_s)
 //   samples(parameter, t_capture_s, t_publish_ns, raw, measured, expected, sigma, residual, ratio, health,
 //           reasons, published, publish_status, substituted, silent, t_decided_s)   one row per measurement,
-//           parameter = idx; substituted: 0 no, 1 by the reference model, 2 by a [[fusion]] of the other sensors; silent 1:
-//           no measurement - the row is what went out on the model tick while the source was silent (a held
-//           value flagged NCD, or a substitute), raw 0 and measured / residual / ratio NULL; t_decided_s:
-//           the model time (last tick) of the decision, after t_capture_s for a value polled before a tick
-//           and handed over after it (replay steps to it)
+//           parameter = idx; substituted: 0 no, 1 by the reference model, 2 by a [[fusion]] of the other
+//           sensors; silent 1: no measurement - the row is what went out on the model tick while the
+//           source was silent (a held value flagged NCD, or a substitute), raw 0 and measured / residual /
+//           ratio NULL; t_decided_s: the model time (last tick) of the decision, after t_capture_s for a
+//           value polled before a tick and handed over after it (replay steps to it)
 //   health(parameter, t_s, from_health, to_health, reasons)    every health transition
 //   faults(name, target, active, t_s)                          every fault window start (1) and end (0)
 //   fault_windows(name, target, type, start_s, end_s)          the campaign (end_s NULL: never ends)
@@ -35,7 +35,8 @@
 //
 // The recorder's own counters (scope 'recorder'): samples_queued, samples_written, samples_dropped (queue
 // full), events_dropped, frames_queued, frames_written, frames_dropped, batches, max_queue_fill,
-// write_errors, writer_promotions (a queue passed half full: the SCHED_IDLE writer went back to normal priority). Schema 2 added buses and frames (one row per frame); schema 3 packs the frames into
+// write_errors, writer_promotions (a queue passed half full: the SCHED_IDLE writer went back to normal
+// priority). Schema 2 added buses and frames (one row per frame); schema 3 packs the frames into
 // frame_blocks and adds samples.silent and t_decided_s (schema 2 records are still read). A run whose
 // samples_dropped is not 0 says so in the report.
 #include <string_view>

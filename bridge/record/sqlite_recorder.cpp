@@ -144,8 +144,7 @@ void SqliteRecorder::on_sample(const engine::SampleRecord& s) {
 
 void SqliteRecorder::promote_writer() {
     if (!background() || promoted_.exchange(true, std::memory_order_acq_rel)) return;
-    const sched_param normal{};
-    pthread_setschedparam(writer_.native_handle(), SCHED_OTHER, &normal);  // one syscall per crossing
+    sched::set_policy(writer_.native_handle(), SCHED_OTHER);  // one syscall per crossing
     promotions_.fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -200,10 +199,8 @@ void SqliteRecorder::stop_writer() {
         const std::lock_guard lock(wake_mutex_);
         stop_.store(true, std::memory_order_release);
     }
-    if (background()) {  // the run is over: the last batches are written at normal priority, not starved
-        const sched_param normal{};
-        pthread_setschedparam(writer_.native_handle(), SCHED_OTHER, &normal);
-    }
+    if (background())  // the run is over: the last batches are written at normal priority, not starved
+        sched::set_policy(writer_.native_handle(), SCHED_OTHER);
     wake_.notify_one();
     writer_.join();
 }

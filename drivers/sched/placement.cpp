@@ -73,6 +73,11 @@ tl::expected<void, std::string> set_fifo_priority(int priority) {
     return tl::unexpected("SCHED_FIFO " + std::to_string(priority) + ": " + std::strerror(e));
 }
 
+void set_policy(pthread_t thread, int policy) {
+    const sched_param param{};
+    pthread_setschedparam(thread, policy, &param);
+}
+
 void set_worker_cpus(std::vector<int> cpus) {
     worker_cpus() = std::move(cpus);
 }
@@ -81,10 +86,8 @@ void enter_worker_thread(const char* name) {
     pthread_setname_np(pthread_self(), name);  // longer than 15 characters: ERANGE, the name stays
     int policy = SCHED_OTHER;
     sched_param param{};
-    if (pthread_getschedparam(pthread_self(), &policy, &param) == 0 && policy != SCHED_OTHER) {
-        param.sched_priority = 0;
-        pthread_setschedparam(pthread_self(), SCHED_OTHER, &param);
-    }
+    if (pthread_getschedparam(pthread_self(), &policy, &param) == 0 && policy != SCHED_OTHER)
+        set_policy(pthread_self(), SCHED_OTHER);
     if (!worker_cpus().empty()) (void)pin_this_thread(worker_cpus());  // checked by `hilgate run` at start-up
 }
 

@@ -4,6 +4,8 @@
 // away from the worker threads: the recorder's writer, MQTT, and the Modbus link workers and servers.
 // `hilgate run` checks the lists and sets the workers' CPUs before it starts any thread; each worker calls
 // enter_worker_thread() first; the frame path pins itself before the loop runs.
+#include <pthread.h>
+
 #include <span>
 #include <string>
 #include <tl/expected.hpp>
@@ -22,6 +24,9 @@ tl::expected<void, std::string> pin_this_thread(std::span<const int> cpus);
 
 // SCHED_FIFO at `priority` (1..99) for the calling thread; 0 leaves its scheduling as it is.
 tl::expected<void, std::string> set_fifo_priority(int priority);
+
+// A policy without a realtime priority (SCHED_OTHER, SCHED_IDLE) for `thread`.
+void set_policy(pthread_t thread, int policy);
 
 // The worker threads' CPUs (empty: any), set once before the first worker starts.
 void set_worker_cpus(std::vector<int> cpus);
