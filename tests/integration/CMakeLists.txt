@@ -1,10 +1,15 @@
 # Every tests/integration/*_test.sh and *_test.py is one CTest test; it finds the binary in $HILGATE.
 file(GLOB HILGATE_INTEGRATION_TESTS CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*_test.sh ${CMAKE_CURRENT_SOURCE_DIR}/*_test.py)
+# Python tests run under Debian's interpreter, where the python3-* peers are installed (not a pyenv's).
+find_program(HILGATE_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT HILGATE_PYTHON)
+  find_program(HILGATE_PYTHON python3 REQUIRED)
+endif()
 foreach(script ${HILGATE_INTEGRATION_TESTS})
   get_filename_component(name ${script} NAME_WE)
   if(script MATCHES "\\.py$")
-    add_test(NAME integration.${name} COMMAND python3 ${script})
+    add_test(NAME integration.${name} COMMAND ${HILGATE_PYTHON} ${script})
   else()
     add_test(NAME integration.${name} COMMAND bash ${script})
   endif()

@@ -3,8 +3,8 @@
 # pair): 123456.0 in all four word orders, integers, coils; then the injected faults (exception code, bad CRC).
 set -euo pipefail
 : "${HILGATE:?}"
-command -v mbpoll >/dev/null || { echo "SKIP: mbpoll not installed"; exit 0; }
-command -v socat >/dev/null || { echo "SKIP: socat not installed"; exit 0; }
+command -v mbpoll >/dev/null || { echo "FAIL: mbpoll not installed (tools/dev doctor)" >&2; exit 1; }
+command -v socat >/dev/null || { echo "FAIL: socat not installed (tools/dev doctor)" >&2; exit 1; }
 dir=$(mktemp -d)
 pids=()
 trap 'for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; rm -rf "$dir"' EXIT

@@ -5,7 +5,7 @@
 set -euo pipefail
 : "${HILGATE:?}" "${HILGATE_SOURCE_DIR:?}"
 PY=/usr/bin/python3  # Debian's interpreter, where python3-pymodbus lives
-$PY -c "import pymodbus" 2>/dev/null || { echo "SKIP: python3-pymodbus not installed"; exit 0; }
+$PY -c "from pymodbus.server import StartTcpServer" || { echo "FAIL: pymodbus cannot start a server (tools/dev doctor)" >&2; exit 1; }
 dir=$(mktemp -d)
 pids=()
 trap 'for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; rm -rf "$dir"' EXIT

@@ -7,12 +7,7 @@ import sys
 import tempfile
 import time
 
-try:
-    import serial  # Debian's python3-serial
-except ImportError:  # a pyenv python in PATH: use the system one, which has the package
-    if sys.executable != "/usr/bin/python3" and os.path.exists("/usr/bin/python3"):
-        os.execv("/usr/bin/python3", ["/usr/bin/python3"] + sys.argv)
-    raise
+import serial  # Debian's python3-serial (CTest runs the Python tests under /usr/bin/python3)
 
 HILGATE = os.environ["HILGATE"]
 

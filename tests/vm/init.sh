@@ -25,15 +25,28 @@ mkdir -p /host
 if ! mount -t 9p -o trans=virtio,version=9p2000.L,ro,msize=262144 host /host; then
     echo "hilgate-vm: cannot mount the host root"; poweroff -f
 fi
-mount -t 9p -o trans=virtio,version=9p2000.L,rw,msize=262144 run "/host$RUN"
 mount -o bind /proc /host/proc
 mount -o bind /sys /host/sys
 mount -o bind /dev /host/dev
 mkdir -p /dev/pts /dev/shm
 mount -t devpts -o ptmxmode=0666 devpts /host/dev/pts
 mount -t tmpfs tmpfs /host/dev/shm
+# Host paths under /tmp or /run the run needs (hilgate.keep=A:B, parents first) stay visible through the tmpfs.
+KEEP=$(arg keep)
+i=0
+for p in $(echo "$KEEP" | tr ':' ' '); do
+    mkdir -p "/keep/$i" && mount -o bind "/host$p" "/keep/$i"
+    i=$((i + 1))
+done
 mount -t tmpfs tmpfs /host/tmp
 mount -t tmpfs tmpfs /host/run
+i=0
+for p in $(echo "$KEEP" | tr ':' ' '); do
+    mkdir -p "/host$p" 2>/dev/null
+    mount -o bind "/keep/$i" "/host$p" || echo "hilgate-vm: cannot keep $p"
+    i=$((i + 1))
+done
+mount -t 9p -o trans=virtio,version=9p2000.L,rw,msize=262144 run "/host$RUN"
 ip link set lo up
 i=0
 while [ "$i" -lt "${VCAN:-4}" ]; do

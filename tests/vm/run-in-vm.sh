@@ -43,7 +43,17 @@ done
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 mkdir -p "$DIR"
 DIR="$(cd "$DIR" && pwd)"
-case "$DIR" in /tmp|/tmp/*|/run|/run/*) echo "run-in-vm.sh: $DIR is hidden by the guest's tmpfs" >&2; exit 125 ;; esac
+
+# The guest puts tmpfs on /tmp and /run; host paths under them that the run needs (the clone, the build tree,
+# the run directory, the working directory) are carried through those mounts by init.sh (hilgate.keep=).
+KEEP_PATHS=()
+keep_path() {
+    local p
+    p="$(cd "$1" 2>/dev/null && pwd -P)" || return 0
+    case "$p" in /tmp/*|/run/*) ;; *) return 0 ;; esac
+    [[ "$p" =~ [[:space:]:] ]] && { echo "run-in-vm.sh: $p: a path with a space or ':' cannot be kept in the VM" >&2; exit 125; }
+    KEEP_PATHS+=("$p")
+}
 
 die() { echo "run-in-vm.sh: $*" >&2; exit 125; }
 for tool in qemu-system-x86_64 busybox modinfo dpkg-deb apt-get; do
@@ -125,6 +135,12 @@ prepare_initramfs
 flock -u 9
 
 RUN="$(mktemp -d "$DIR/run.XXXXXX")"
+keep_path "$DIR"
+keep_path "$PWD"
+keep_path "$HERE/../.."
+[[ -n "${HILGATE_BUILD_DIR:-}" ]] && keep_path "$HILGATE_BUILD_DIR"
+[[ -n "${HILGATE_SOURCE_DIR:-}" ]] && keep_path "$HILGATE_SOURCE_DIR"
+KEEP_ARG="$(printf '%s\n' "${KEEP_PATHS[@]}" | awk 'NF' | sort -u | paste -sd: -)"
 cleanup() { [[ "$KEEP" == 1 ]] && echo "run-in-vm.sh: kept $RUN" >&2 || rm -rf "$RUN"; }
 trap cleanup EXIT
 
@@ -145,7 +161,7 @@ trap cleanup EXIT
 QEMU=(qemu-system-x86_64 -nodefaults -no-reboot -machine pc -cpu max -smp "$SMP" -m "$MEMORY"
       -display none -monitor none -serial stdio
       -kernel "$KERNEL" -initrd "$DIR/initramfs.cpio"
-      -append "console=ttyS0 panic=-1 quiet loglevel=3 hilgate.run=$RUN hilgate.vcan=$VCAN hilgate.usb=${FTDI:+1}"
+      -append "console=ttyS0 panic=-1 quiet loglevel=3 hilgate.run=$RUN hilgate.vcan=$VCAN hilgate.usb=${FTDI:+1}${KEEP_ARG:+ hilgate.keep=$KEEP_ARG}"
       -virtfs local,path=/,mount_tag=host,security_model=none,readonly=on,multidevs=remap
       -virtfs "local,path=$RUN,mount_tag=run,security_model=none,multidevs=remap")
 [[ -e /dev/kvm && -w /dev/kvm ]] && QEMU+=(-accel kvm) || QEMU+=(-accel tcg)
