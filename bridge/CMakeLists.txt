@@ -8,9 +8,23 @@ file(GLOB_RECURSE HILGATE_BRIDGE_SOURCES CONFIGURE_DEPENDS *.cpp)
 list(REMOVE_ITEM HILGATE_BRIDGE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 # The demo bench is a data file (examples/demo.toml) compiled in, so `hilgate demo` needs no files.
 file(READ ${PROJECT_SOURCE_DIR}/examples/demo.toml HILGATE_DEMO_TOML)
+file(READ ${PROJECT_SOURCE_DIR}/examples/closed-loop.toml HILGATE_CLOSED_LOOP_TOML)
 configure_file(demo_config.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/demo_config.cpp @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/demo.toml)
-add_library(hilgate_bridge STATIC ${HILGATE_BRIDGE_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/demo_config.cpp)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/demo.toml
+             ${PROJECT_SOURCE_DIR}/examples/closed-loop.toml)
+# The shipped stimulus profiles (stimulus/profiles/*.toml) are data compiled in, selected by name.
+file(GLOB HILGATE_PROFILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stimulus/profiles/*.toml)
+list(SORT HILGATE_PROFILES)
+set(HILGATE_PROFILE_ENTRIES "")
+foreach(profile ${HILGATE_PROFILES})
+  get_filename_component(name ${profile} NAME_WE)
+  file(READ ${profile} text)
+  string(APPEND HILGATE_PROFILE_ENTRIES "    {\"${name}\", R\"hilgate_profile(${text})hilgate_profile\"},\n")
+endforeach()
+list(LENGTH HILGATE_PROFILES HILGATE_PROFILE_COUNT)
+configure_file(stimulus/profiles.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/stimulus_profiles.cpp @ONLY)
+add_library(hilgate_bridge STATIC ${HILGATE_BRIDGE_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/demo_config.cpp
+            ${CMAKE_CURRENT_BINARY_DIR}/stimulus_profiles.cpp)
 target_link_libraries(hilgate_bridge
   PUBLIC hilgate_drivers hilgate_models hilgate_protocol fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
          PkgConfig::TOMLPP PkgConfig::SQLITE3 PkgConfig::MOSQUITTO

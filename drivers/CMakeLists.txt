@@ -1,6 +1,6 @@
 # Two targets, split by what they may link: pure protocol codecs (arinc429/, can/, modbus/) use only the
 # standard library (and toml++ for their own data files); transports are each named after the one system
-# library they wrap (serial/ -> libserialport + termios, socketcan/, libmodbus/, gpiod/). sched/ holds the
+# library they wrap (serial/ -> libserialport + termios, net/ -> TCP sockets, socketcan/, libmodbus/, gpiod/). sched/ holds the
 # thread placement: its CPU-list parser is pure, the placement itself is sched(7) and pthreads.
 file(GLOB_RECURSE HILGATE_PROTOCOL_SOURCES CONFIGURE_DEPENDS arinc429/*.cpp can/*.cpp modbus/*.cpp sched/cpu_list.cpp)
 
@@ -17,7 +17,7 @@ if(HILGATE_HARDWARE)
   pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
   pkg_check_modules(LIBMODBUS REQUIRED IMPORTED_TARGET libmodbus)
   pkg_check_modules(LIBGPIOD REQUIRED IMPORTED_TARGET libgpiod)
-  file(GLOB_RECURSE HILGATE_DRIVER_SOURCES CONFIGURE_DEPENDS serial/*.cpp socketcan/*.cpp libmodbus/*.cpp gpiod/*.cpp
+  file(GLOB_RECURSE HILGATE_DRIVER_SOURCES CONFIGURE_DEPENDS serial/*.cpp net/*.cpp socketcan/*.cpp libmodbus/*.cpp gpiod/*.cpp
        sched/placement.cpp)
   add_library(hilgate_drivers STATIC ${HILGATE_DRIVER_SOURCES})
   target_link_libraries(hilgate_drivers

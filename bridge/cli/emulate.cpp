@@ -9,12 +9,14 @@ namespace hilgate::cli {
 
 int run_emulate_a429(int argc, char** argv);
 int run_emulate_modbus(int argc, char** argv);
+int run_emulate_testset(int argc, char** argv);
 
 namespace {
 // One row per bus: {"a429", "...", run_emulate_a429}, with the function declared above the table.
 const std::vector<Subcommand> kEmulate{
     {"a429", "serial ARINC-429 converter transmitting a schedule of labels", run_emulate_a429},
     {"modbus", "Modbus TCP server / RTU slave serving a schedule (default: an air-data test set)", run_emulate_modbus},
+    {"testset", "stimulus instrument (SCPI test set, rate table) obeying a shipped profile", run_emulate_testset},
 };
 }  // namespace
 

@@ -2,7 +2,10 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
+#include <sys/wait.h>
 #include <unistd.h>
+#include <csignal>
+#include <functional>
 
 #include "bridge/cli/command.hpp"
 #include "bridge/config/toml_reader.hpp"
@@ -25,6 +28,7 @@
 namespace hilgate::cli {
 
 extern const std::string_view kDemoToml;
+extern const std::string_view kClosedLoopToml;
 std::string run_manual();
 std::string demo_manual();
 std::string check_manual();
@@ -71,7 +75,9 @@ void check_cpus(const config::BridgeConfig& config, std::string_view key, const 
 }
 
 // Runs the engine with a live status: a full-screen table on a terminal, a heartbeat line otherwise.
-int run_engine(config::BridgeConfig config, const EngineOptions& options, bool verdict_sets_exit) {
+// `extra_verdict`: a built-in bench's own condition on top of the summary's (the closed loop's stimulus fault).
+int run_engine(config::BridgeConfig config, const EngineOptions& options, bool verdict_sets_exit,
+               const std::function<bool(const engine::Engine&)>& extra_verdict = {}) {
     engine::RunOptions run;
     run.duration_s = options.duration_s;
     run.speed = options.speed;
@@ -128,6 +134,12 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
     auto summary = engine::summarise(e);
     if (e.interrupted()) summary.stopped_early();
     std::cout << summary.text() << engine::substitutions_text(e);
+    if (!e.stimuli().empty()) {
+        const auto faults = e.stimuli().faults();
+        std::cout << "Stimulus faults (the sensors they feed were not judged meanwhile): "
+                  << (faults.empty() ? "none" : "") << '\n';
+        for (const auto& f : faults) std::cout << "  " << f << '\n';
+    }
     if (e.interrupted()) std::cout << "(stopped by signal at t = " << e.now_s() << " s)\n";
     if (recorder) {
         recorder->finish(e, summary);
@@ -137,7 +149,8 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
         std::cout << "Record: " << db_path << " (" << c.samples_written << " samples, " << c.samples_dropped
                   << " dropped)\nReport: " << base << ".html, " << base << ".json\n";
     }
-    return verdict_sets_exit && summary.verdict() != "PASS" ? 1 : 0;
+    const bool pass = summary.verdict() == "PASS" && (!extra_verdict || extra_verdict(e));
+    return verdict_sets_exit && !pass ? 1 : 0;
 }
 
 int run(int argc, char** argv) {
@@ -151,23 +164,65 @@ int run(int argc, char** argv) {
     return run_engine(config, options, false);
 }
 
-config::BridgeConfig demo_config() {
+config::BridgeConfig demo_config(std::string_view toml_text, const std::string& name) {
     std::filesystem::create_directories("/tmp/hilgate-demo");
-    return config::parse_bridge_config(toml::parse(kDemoToml, std::string_view("<built-in demo.toml>")), "<built-in demo.toml>");
+    return config::parse_bridge_config(toml::parse(toml_text, std::string_view(name)), name);
 }
+
+// The closed-loop bench's test set: `hilgate emulate testset` as a child, with a scripted leak, at the bench's
+// speed. Ended (SIGTERM) when the run is over.
+class EmulatedTestSet {
+  public:
+    explicit EmulatedTestSet(double speed) {
+        const std::string s = std::to_string(speed);
+        std::vector<std::string> args{"hilgate", "emulate", "testset", "--tcp", "127.0.0.1:15025",
+                                      "--profile", "druck-adts405", "--speed", s, "--quiet",
+                                      "--leak", "200", "--fault-at", "110", "--fault-for", "40"};
+        std::vector<char*> argv;
+        for (auto& a : args) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        pid_ = ::fork();
+        if (pid_ == 0) {
+            ::execv("/proc/self/exe", argv.data());
+            ::_exit(127);
+        }
+        if (pid_ < 0) throw std::runtime_error("cannot start the emulated test set");
+    }
+    ~EmulatedTestSet() {
+        ::kill(pid_, SIGTERM);
+        int status = 0;
+        ::waitpid(pid_, &status, 0);
+    }
+
+  private:
+    pid_t pid_;
+};
 
 int demo(int argc, char** argv) {
     CLI::App app{"run the built-in default bench", "hilgate demo"};
     EngineOptions options;
     bool print = false;
+    std::string bench = "default";
     options.add_to(app);
     app.add_flag("--print-config", print, "print the built-in configuration and exit");
+    app.add_option("--bench", bench, "default | closed-loop")->check(CLI::IsMember({"default", "closed-loop"}));
     if (!parse(app, argc, argv, demo_manual())) return 0;
+    const bool closed = bench == "closed-loop";
     if (print) {
-        std::cout << kDemoToml;
+        std::cout << (closed ? kClosedLoopToml : kDemoToml);
         return 0;
     }
-    return run_engine(demo_config(), options, true);
+    if (!closed) return run_engine(demo_config(kDemoToml, "<built-in demo.toml>"), options, true);
+    auto config = demo_config(kClosedLoopToml, "<built-in closed-loop.toml>");
+    const EmulatedTestSet test_set(options.speed > 0 ? options.speed : config.bench.speed);
+    // Passes when the scripted test-set leak shows as a stimulus fault (and, through the summary, the air
+    // data computer's own fault is detected with nothing healthy declared failed).
+    return run_engine(config, options, true, [](const engine::Engine& e) {
+        for (const auto& f : e.stimuli().faults())
+            if (f.starts_with("adts.altitude did not settle")) return true;
+        std::cout << "closed loop: the test set's scripted leak was not seen as a stimulus fault\n";
+        return false;
+    });
 }
 
 int check(int argc, char** argv) {
@@ -226,7 +281,7 @@ std::string demo_manual() {
     return R"(hilgate demo - the built-in default bench, no hardware needed
 
 SYNOPSIS
-  hilgate demo [--duration S] [--speed X] [--no-status] [--print-config]
+  hilgate demo [--bench default|closed-loop] [--duration S] [--speed X] [--no-status] [--print-config]
 
 DESCRIPTION
   Creates virtual ARINC-429 buses (ptys under /tmp/hilgate-demo/), plays air data, barometric and radio
@@ -236,8 +291,17 @@ DESCRIPTION
   /tmp/hilgate-demo/a429-out (open it with `hilgate monitor a429 /tmp/hilgate-demo/a429-out --framing cobs`).
   The run ends with a summary: every injected fault and its time to detect, and any false alarm.
 
+  --bench closed-loop closes the loop through bench equipment (examples/closed-loop.toml): the flight
+  commands an emulated Druck ADTS 405 test set over SCPI on 127.0.0.1:15025 (`hilgate emulate testset`,
+  started as a child), whose measured pressures become the truth of the models; the air data computer on a
+  pty is validated against what the test set applied, with its validation paused while the test set is
+  not at its set-point. A scripted test-set leak (t = 110-150 s) must show as a stimulus fault, and the
+  air data computer's scripted airspeed bias must still be detected. The test set is sent to ground at
+  the end, on Ctrl-C and on SIGTERM.
+
 EXIT STATUS
-  0 every fault was detected and no healthy parameter was declared failed; 1 otherwise; 2 bad options.
+  0 every fault was detected and no healthy parameter was declared failed (closed loop: and the test-set
+  leak was reported as a stimulus fault); 1 otherwise; 2 bad options.
 )";
 }
 

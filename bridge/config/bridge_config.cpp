@@ -144,7 +144,7 @@ ParameterConfig parse_parameter(const toml::table& t) {
     check_keys(t,
                {"name", "model", "circular", "source", "publish", "gate_sigma", "ratio_tau_s", "confirm_s",
                 "recover_s", "stale_factor", "frozen_samples", "remove_bias", "bias_tau_s", "on_failed",
-                "failed_status"},
+                "failed_status", "while_unsettled"},
                "a [[parameter]] entry");
     ParameterConfig p;
     p.file = source_file(t);
@@ -186,6 +186,11 @@ ParameterConfig parse_parameter(const toml::table& t) {
         else if (*st == "test") p.failed_status = FailedStatus::test;
         else if (*st == "normal") p.failed_status = FailedStatus::normal;
         else fail_at(*t.get("failed_status"), "failed_status is ncd, failure_warning, test or normal");
+    }
+    if (auto w = get<std::string>(t, "while_unsettled")) {
+        if (*w == "pause") p.validate_while_unsettled = false;
+        else if (*w == "validate") p.validate_while_unsettled = true;
+        else fail_at(*t.get("while_unsettled"), "while_unsettled is pause or validate");
     }
     if (p.model.empty() && !p.source) fail_at(t, "a parameter needs a model (its reference) or a source");
     return p;
@@ -277,7 +282,7 @@ BridgeConfig parse_bridge_config(toml::table document, std::string path) {
     BridgeConfig c;
     c.path = std::move(path);
     check_keys(document, {"bench", "truth", "sensor", "fault", "bus", "parameter", "record", "mqtt", "gpio",
-                          "fusion"},
+                          "fusion", "stimulus"},
                "the configuration");
     c.bench = parse_bench(document);
     c.mqtt = parse_mqtt(document, c.bench);
@@ -303,6 +308,7 @@ BridgeConfig parse_bridge_config(toml::table document, std::string path) {
         }
     }
     c.fusions = parse_fusions(document, c.parameters);
+    c.stimuli = parse_stimuli(document, c.parameters);
     c.document = std::move(document);
     return c;
 }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "bridge/config/fusion_config.hpp"
+#include "bridge/config/stimulus_config.hpp"
 #include "bridge/validate/validator.hpp"
 
 namespace hilgate::config {
@@ -63,6 +64,9 @@ struct ParameterConfig {
     validate::CorrectionSettings correction;
     OnFailed on_failed = OnFailed::substitute;
     FailedStatus failed_status = FailedStatus::ncd;
+    // While a [[stimulus]] feeding it is not at its set-point: false pauses validation (the samples are
+    // recorded flagged and do not count against the sensor), true validates them as usual.
+    bool validate_while_unsettled = false;
     std::string file;
     int line = 0;
     int model_line = 0;  // where `model` is written, for errors about it
@@ -114,6 +118,7 @@ struct BridgeConfig {
     std::vector<BusConfig> buses;
     std::vector<ParameterConfig> parameters;
     std::vector<FusionConfig> fusions;  // fused substitutes for FAILED parameters
+    std::vector<StimulusConfig> stimuli;  // bench equipment commanded from the truth
     toml::table document;  // the whole merged document, for the model sections and the record
 };
 

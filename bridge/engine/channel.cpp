@@ -46,8 +46,13 @@ Decision Channel::on_measurement(const Measurement& m, const ReferenceValue& ref
     o.failure_declared = m.failure_declared;
     o.parity_ok = m.parity_ok;
     o.raw = m.raw;
-    if (auto t = validator_.observe(o)) events.push_back({index, *t});
-    if (o.status_valid && o.parity_ok) bias_.learn(validator_.residual(), validator_.ratio(), validator_.health(), dt);
+    if (ref.paused) {
+        validator_.pause(m.t_s);
+    } else {
+        if (auto t = validator_.observe(o)) events.push_back({index, *t});
+        if (o.status_valid && o.parity_ok)
+            bias_.learn(validator_.residual(), validator_.ratio(), validator_.health(), dt);
+    }
     last_decision_ = decide(m.value, ref, m.t_s);
     return last_decision_;
 }

@@ -27,6 +27,7 @@ struct ReferenceValue {
     double sigma = 0;
     bool available = true;
     std::optional<double> fused = std::nullopt;  // what a [[fusion]] of the other sensors makes of it: the first substitute
+    bool paused = false;  // the stimulus feeding it is not settled: the sample is not judged
 };
 
 struct Decision {

@@ -49,7 +49,26 @@ Json status_json(const Engine& e) {
         for (const auto& c : counters) bus[std::string(c.name)] = c.value;
         buses.push_back(std::move(bus));
     }
-    return Json{{"ok", true}, {"t_s", e.now_s()}, {"parameters", params}, {"buses", buses}};
+    Json stimuli = Json::array();
+    for (const auto& d : e.stimuli().devices()) {
+        Json device{{"name", d.config->name}, {"profile", d.config->profile.name},
+                    {"state", stimulus::to_string(d.state)}, {"why", d.why}};
+        Json quantities = Json::array();
+        for (std::size_t i = 0; i < d.quantities.size(); ++i) {
+            const auto& q = d.quantities[i];
+            const auto& pq = d.config->profile.quantities[d.config->quantities[i].profile_index];
+            quantities.push_back({{"name", pq.name}, {"truth", d.config->quantities[i].setpoint},
+                                  {"commanded_si", q.commanded_si}, {"actual_si", q.actual_si},
+                                  {"settle", stimulus::to_string(q.settle)}, {"readbacks", q.readbacks},
+                                  {"not_settled_faults", q.timeouts}});
+        }
+        device["quantities"] = std::move(quantities);
+        if (d.worker)
+            for (const auto& c : stimulus::named_counters(d.worker->counters())) device[std::string(c.name)] = c.value;
+        stimuli.push_back(std::move(device));
+    }
+    return Json{{"ok", true},       {"t_s", e.now_s()}, {"parameters", params},
+                {"buses", buses},   {"stimuli", stimuli}};
 }
 
 // "target=adc.cas_mps type=bias value=5 for_s=30" -> a [[fault]] table, times made absolute from now.

@@ -85,6 +85,7 @@ Engine::Engine(const config::BridgeConfig& config, RunOptions options) : config_
                                config.bench.latency_allowance_ms * 1e-3 * speed_);
     }
     for (auto& port : ports_) port->start();
+    stimuli_ = std::make_unique<Stimuli>(config, options.open_devices);
     post_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
     if (post_fd_ < 0) throw std::runtime_error("eventfd failed");
 }
@@ -126,6 +127,7 @@ BusPort& Engine::port_of(const config::Binding& b) const {
 }
 
 Engine::~Engine() {
+    stimuli_.reset();  // the safe state, also when the run ends by an exception
     control_.reset();
     if (post_fd_ >= 0) ::close(post_fd_);
 }
@@ -149,8 +151,9 @@ double Engine::clock_s() const {
 }
 
 void Engine::on_measurement(std::size_t parameter, const Measurement& m) {
-    const Decision d =
-        channels_[parameter].on_measurement(m, refs_->at(parameter, m.t_s), events_, parameter);
+    ReferenceValue ref = refs_->at(parameter, m.t_s);
+    ref.paused = stimuli_->gated(parameter);
+    const Decision d = channels_[parameter].on_measurement(m, ref, events_, parameter);
     refs_->observe(parameter, m, channels_[parameter]);
     publish(parameter, d);
     if (observers_.empty()) return;
@@ -229,6 +232,7 @@ void Engine::model_tick(std::uint64_t expirations) {
     for (std::uint64_t i = 0; i < steps; ++i) refs_->step(refs_->t_s() + model_dt_s_);
     now_s_ = refs_->t_s();
     tick_ns_ = monotonic_ns();
+    stimuli_->command(refs_->commanded());
     emulate_sensors();
     for (std::size_t i = 0; i < channels_.size(); ++i) {
         const auto d = channels_[i].on_tick(now_s_, refs_->at(i, now_s_), events_, i);
@@ -269,7 +273,12 @@ void Engine::run() {
         loop_.every(status_ns, [this](std::uint64_t) { status_printer_(); });
     }
     refresh_fault_windows();  // before the first tick, which may come after the first frames
+    stimuli_->command(refs_->commanded());  // the first set-points: where the profile starts
+    stimuli_->attach(loop_, [this] { return clock_s(); }, speed_, [this](const Stimuli::Readback& r) {
+        refs_->set_bench_value(r.truth, r.t_s, r.value_si);
+    });
     loop_.run();
+    stimuli_->stop();  // safe state first: the bench is left safe before anything else is torn down
     for (auto& port : ports_) port->stop();  // pollers stop: the final table, record and report agree
 }
 

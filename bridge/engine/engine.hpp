@@ -19,6 +19,7 @@
 #include "bridge/engine/modbus_port.hpp"
 #include "bridge/engine/observer.hpp"
 #include "bridge/engine/references.hpp"
+#include "bridge/engine/stimuli.hpp"
 #include "bridge/engine/summary.hpp"
 #include "drivers/gpiod/gpio_backend.hpp"
 
@@ -55,6 +56,7 @@ public:
     const std::vector<A429Port*>& a429_ports() const { return a429_; }
     const std::vector<ModbusServerPort*>& modbus_servers() const { return modbus_; }
     const Campaign& campaign() const { return *campaign_; }
+    const Stimuli& stimuli() const { return *stimuli_; }
     Campaign& campaign_for_control() { return *campaign_; }
     bool interrupted() const { return loop_.stopped_by_signal(); }
     std::uint64_t late_ticks() const { return late_ticks_; }
@@ -91,6 +93,7 @@ private:
     EventLoop loop_;
     std::unique_ptr<References> refs_;
     std::unique_ptr<Campaign> campaign_;
+    std::unique_ptr<Stimuli> stimuli_;  // destroyed (safe state sent) before the ports and the loop
     std::vector<Channel> channels_;
     std::vector<std::unique_ptr<BusPort>> ports_;
     std::vector<A429Port*> a429_;

@@ -1,5 +1,7 @@
 #include "bridge/engine/references.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "bridge/config/config_error.hpp"
@@ -42,9 +44,34 @@ void References::observe(std::size_t parameter, const Measurement& m, const Chan
     fusions_.observe(parameter, m.t_s, channel.last_decision().value, m.quantum, models_.state);
 }
 
+void References::set_bench_value(models::BenchQuantity q, double t_s, double value) {
+    BenchSlot& b = bench_[static_cast<std::size_t>(q)];
+    if (b.heard && t_s - b.t_s > 1e-3) {
+        double change = value - b.value;
+        if (q == models::BenchQuantity::heading_deg) change -= 360.0 * std::round(change / 360.0);
+        b.slope = change / (t_s - b.t_s);
+    }
+    b.heard = true;
+    b.t_s = t_s;
+    b.value = value;
+    any_bench_ = true;
+}
+
 void References::step(double t_s) {
     const double dt = t_s - t_s_;
-    models_.state = models_.truth->at(t_s);
+    commanded_ = models_.truth->at(t_s);
+    models_.state = commanded_;
+    if (any_bench_) {
+        std::array<models::BenchValue, 8> values{};
+        std::size_t n = 0;
+        for (std::size_t i = 0; i < bench_.size(); ++i) {
+            const BenchSlot& b = bench_[i];
+            if (!b.heard) continue;
+            const double ahead = std::clamp(t_s - b.t_s, 0.0, 0.5);
+            values[n++] = {static_cast<models::BenchQuantity>(i), b.value + b.slope * ahead};
+        }
+        models::apply_bench_truth(models_.state, std::span(values.data(), n));
+    }
     for (auto& s : models_.sensors) s.model->step(models_.state, dt);
     fusions_.step(t_s, models_.state);
     for (std::size_t i = 0; i < history_.size(); ++i) history_[i].push(t_s, now(i));

@@ -45,6 +45,19 @@ std::string status_table(const Engine& e) {
             if (i < 2 || counters[i].value != 0) out += fmt::format(" {} {}", counters[i].name, counters[i].value);
         out += "\n";
     }
+    for (const auto& d : e.stimuli().devices()) {
+        out += fmt::format("{:<14} {:<14} {}", d.config->name, "stimulus", stimulus::to_string(d.state));
+        for (std::size_t i = 0; i < d.quantities.size(); ++i) {
+            const auto& q = d.quantities[i];
+            const auto& pq = d.config->profile.quantities[d.config->quantities[i].profile_index];
+            out += fmt::format("  {} {:.1f} -> {:.1f} {} {}", pq.name, pq.to_si.from_si(q.commanded_si),
+                               pq.to_si.from_si(q.actual_si), pq.unit, stimulus::to_string(q.settle));
+        }
+        if (d.worker)
+            for (const auto& c : stimulus::named_counters(d.worker->counters()))
+                if (c.name == "cycles" || c.value != 0) out += fmt::format(" {} {}", c.name, c.value);
+        out += "\n";
+    }
     return out;
 }
 

@@ -17,7 +17,7 @@ std::string_view to_string(Health h) {
 std::string reasons_text(std::uint16_t reasons) {
     static constexpr std::pair<Reason, const char*> kNames[] = {
         {kResidual, "residual"}, {kStatus, "status"}, {kFailure, "failure"}, {kParity, "parity"},
-        {kStale, "stale"},       {kFrozen, "frozen"}, {kNoReference, "no-reference"}};
+        {kStale, "stale"},       {kFrozen, "frozen"}, {kNoReference, "no-reference"}, {kStimulus, "stimulus"}};
     std::string out;
     for (const auto& [bit, name] : kNames) {
         if (!(reasons & bit)) continue;
@@ -73,7 +73,7 @@ std::optional<Transition> Validator::observe(const Observation& o) {
     }
     const bool rejected = reasons != 0;
     if (rejected) ++counters_.rejected, last_rejected_ = o.t_s;
-    reasons_ = reasons | (health_ == Health::ok ? 0 : (reasons_ & ~kStale));
+    reasons_ = reasons | (health_ == Health::ok ? 0 : (reasons_ & ~(kStale | kStimulus)));
     if (!rejected && health_ == Health::ok) reasons_ = 0;
 
     if (reasons & kFailure) return move_to(Health::failed, o.t_s);
@@ -97,6 +97,15 @@ std::optional<Transition> Validator::observe(const Observation& o) {
             break;
     }
     return std::nullopt;
+}
+
+void Validator::pause(double t_s) {
+    ++counters_.paused;
+    if (start_t_ < 0) start_t_ = t_s;
+    has_sample_ = true;
+    last_t_ = t_s;
+    stale_ = false;
+    reasons_ = (reasons_ & ~kStale) | kStimulus;
 }
 
 std::optional<Transition> Validator::tick(double t_s) {

@@ -20,6 +20,7 @@ enum Reason : std::uint16_t {
     kStale = 1 << 4,     // no sample within the staleness limit
     kFrozen = 1 << 5,    // the same raw value too many times in a row
     kNoReference = 1 << 6,
+    kStimulus = 1 << 7,  // validation paused: the stimulus feeding it is not at its set-point, or failed
 };
 std::string reasons_text(std::uint16_t reasons);  // "residual+stale", "" for none
 
@@ -58,6 +59,7 @@ struct ValidatorCounters {
     std::uint64_t too_fast = 0;
     std::uint64_t stale_events = 0;
     std::uint64_t transitions = 0;
+    std::uint64_t paused = 0;  // samples not judged while the stimulus was unsettled
 };
 
 class Validator {
@@ -68,6 +70,9 @@ public:
               double latency_allowance_s = 0);
 
     std::optional<Transition> observe(const Observation& o);
+    // A sample heard while its stimulus is not settled: it keeps the stream fresh but is not judged, and the
+    // health stands where it is (reason stimulus until the next judged sample).
+    void pause(double t_s);
     // Between samples: staleness. `t_s` is the current time.
     std::optional<Transition> tick(double t_s);
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "models/truth/atmosphere.hpp"
+#include "models/truth/bench_truth.hpp"
 #include "models/truth/wgs84.hpp"
 
 namespace hilgate::models {
@@ -52,25 +53,8 @@ void complete_truth(TruthState& s, const AtmosphereConditions& atm, TruthMemo& m
     const double cp = memo.heading.cos(), sp = memo.heading.sin();
     const double ct = memo.pitch.cos(), st = memo.pitch.sin();
     const double cr = memo.roll.cos(), sr = memo.roll.sin();
-    s.sin_heading = sp;
-    s.cos_heading = cp;
-    s.sin_pitch = st;
-    s.cos_pitch = ct;
-    s.sin_roll = sr;
-    s.cos_roll = cr;
-    s.ned_to_body = {ct * cp,
-                     ct * sp,
-                     -st,
-                     sr * st * cp - cr * sp,
-                     sr * st * sp + cr * cp,
-                     sr * ct,
-                     cr * st * cp + sr * sp,
-                     cr * st * sp - sr * cp,
-                     cr * ct};
+    fill_attitude(s, sp, cp, st, ct, sr, cr);
     const auto& b = s.ned_to_body;
-    s.roll_rate_radps = s.roll_angle_rate_radps - s.heading_rate_radps * st;
-    s.pitch_rate_radps = s.pitch_angle_rate_radps * cr + s.heading_rate_radps * ct * sr;
-    s.yaw_rate_radps = -s.pitch_angle_rate_radps * sr + s.heading_rate_radps * ct * cr;
     s.specific_force_x_mps2 = b[0] * f[0] + b[1] * f[1] + b[2] * f[2];
     s.specific_force_y_mps2 = b[3] * f[0] + b[4] * f[1] + b[5] * f[2];
     s.specific_force_z_mps2 = b[6] * f[0] + b[7] * f[1] + b[8] * f[2];

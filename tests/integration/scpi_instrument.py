@@ -1,24 +1,35 @@
 #!/usr/bin/python3
 """An independent SCPI peer for hilgate's stimulus driver tests: a Druck ADTS 405-style pitot-static test set.
 
-Python 3.11 standard library only; no hilgate code.
-usage:
-  scpi_instrument.py (--tcp PORT | --serial PATH) [--ready-file FILE] [--log FILE] [--terminator cr|lf|crlf]
-      [--echo-header] [--ground-ft FT] [--noise-ft FT] [--noise-kt KT] [--seed N] [--baud B]
+Python 3.11 standard library only, no hilgate code. usage:
+  scpi_instrument.py (--tcp PORT | --serial PATH [--baud 9600]) [--ready-file FILE] [--log FILE]
+      [--terminator cr|lf|crlf] [--echo-header] [--ground-ft 0] [--noise-ft 0.5] [--noise-kt 0.05] [--seed N]
       [--mute-after N] [--garbage-after N] [--drop-after N [--drop-every]] [--leak FT_PER_S] [--stuck]
       [--error-on PREFIX]...
-  --tcp 0 picks a free port on 127.0.0.1; the port is written to --ready-file (serial: "ok") via FILE.tmp + rename.
-  One TCP client at a time; the next is accepted after it disconnects. --serial opens an existing tty/pty in raw mode
-  (e.g. one end of `socat -d -d pty,raw,echo=0,link=/tmp/sa pty,raw,echo=0,link=/tmp/sb`) and reopens it on EOF/EIO.
-Input lines end with CR, LF or CRLF; `;` separates commands (replies joined by `;` on one line); case-insensitive,
-leading `:` optional, long SCPI forms (SOURce:PRESsure ...) accepted. Every command (numbered) and reply is logged to
-stderr (and --log) as `<iso time> RX #<n> <command>` / `<iso time> TX <line>`; suppressed replies log as `MUTED`.
-Commands: *IDN? *RST *CLS *OPC? SYST:ERR? SOUR:STAT ON|OFF|HOLD|1|0, SOUR:STAT? SOUR:PRES ALT|CAS,<v>
-  SOUR:PRES? ALT|CAS  SOUR:RATE ALT|CAS,<v/min>  SOUR:RATE? ALT|CAS  MEAS:PRES? ALT|CAS  STAT:OPER:COND?
-  SOUR:GTGR  SOUR:GTGR?   (ALT in ft, CAS in kt, rates per minute; values printed with 2 decimals)
-STAT:OPER:COND? bits: 2 = ALT at set-point, 4 = at ground, 16 = CAS at set-point (set-point: control mode and within
-10 ft / 1 kt for 0.5 s continuously, restarted when the target changes; ground: actual within tolerance of
---ground-ft and 0 kt, in any mode). Fault switches count every ';'-separated command received since start.
+--tcp listens on 127.0.0.1 (0 = a free port), one client at a time, the next accepted once it disconnects.
+--serial opens an existing tty/pty in raw mode (e.g. one end of `socat -d -d pty,raw,echo=0,link=/tmp/sa
+pty,raw,echo=0,link=/tmp/sb`) and reopens the path after EOF/EIO. --ready-file gets the port (serial: "ok") once up,
+via FILE.tmp + rename. SIGTERM/SIGINT exit 0.
+Input ends with CR, LF or CRLF; `;` separates commands, whose replies are joined by `;` on one line. Headers are
+case-insensitive, a leading `:` and long forms (SOURce:PRESsure...) are accepted. Log (stderr and --log, appended):
+  <local ISO time> RX #<n> <command as received>     one per ';'-command, n counts from 1 since start
+  <local ISO time> TX <reply line>                    MUTED #<n> <reply> for a reply --mute-after suppressed
+  <local ISO time> -- <event>                         listening, client connected/disconnected, drop, signal
+Commands (ALT ft, CAS kt, rates per minute, values printed %.2f): *IDN? *RST *CLS *OPC? SYST:ERR?
+  SOUR:STAT ON|OFF|HOLD (also 1|0)  SOUR:STAT?  SOUR:PRES ALT|CAS,<v>  SOUR:PRES? ALT|CAS  SOUR:RATE ALT|CAS,<v>
+  SOUR:RATE? ALT|CAS  MEAS:PRES? ALT|CAS  STAT:OPER:COND?  SOUR:GTGR  SOUR:GTGR?
+--echo-header prefixes value queries (SOUR:*?, MEAS:PRES?, STAT:OPER:COND?) as `MEAS:PRES ALT,12.34`, `SOUR:STAT ON`.
+STAT:OPER:COND? = 2 (ALT at set-point) + 4 (at ground) + 16 (CAS at set-point). At set-point: control mode and
+|actual - target| <= 10 ft / 1 kt for 0.5 s without a break (a changed target restarts it). At ground (also
+SOUR:GTGR?): actual ALT within 10 ft of --ground-ft and CAS within 1 kt of 0, in any mode.
+Fault switches count every ';'-command received since start (sets, queries and bad ones alike):
+  --mute-after N: commands after the Nth are still executed and logged but never answered.
+  --garbage-after N: a reply line holding a reply to a command after the Nth is `#@!garbage`.
+  --drop-after N: the connection is closed right after answering the line in which the Nth command (counted since
+  the last drop) arrived; once only, or every N commands with --drop-every. No effect on --serial.
+  --error-on PREFIX: a known command (query too) whose short header starts with PREFIX is executed and then pushes
+  -200,"Execution error". --leak: ALT actual climbs FT_PER_S on top of the controller in control mode. --stuck:
+  actual values never move.
 """
 import argparse
 import collections
@@ -48,13 +59,10 @@ VALUE_QUERIES = {"SOUR:STAT?", "SOUR:PRES?", "SOUR:RATE?", "MEAS:PRES?", "STAT:O
 
 
 class ScpiError(Exception):
-    def __init__(self, code, text):
-        super().__init__(code, text)
-        self.code, self.text = code, text
+    """args: (code, text) to push on the error queue."""
 
 
-def bad_data():
-    return ScpiError(-104, "Data type error")
+BAD_DATA = (-104, "Data type error")
 
 
 def fmt(v):
@@ -62,18 +70,16 @@ def fmt(v):
     return "0.00" if s == "-0.00" else s
 
 
-class Log:
-    def __init__(self, path):
-        self.file = open(path, "a", encoding="utf-8") if path else None
-        self.lock = threading.Lock()
+def make_log(path):
+    """A log(msg) writing `<local ISO time> msg` to stderr and (appending) to path, flushed per line."""
+    files, lock = [sys.stderr] + ([open(path, "a", encoding="utf-8")] if path else []), threading.Lock()
 
-    def __call__(self, msg):
-        line = f"{datetime.datetime.now().isoformat(timespec='milliseconds')} {msg}\n"
-        with self.lock:
-            for f in (sys.stderr, self.file):
-                if f:
-                    f.write(line)
-                    f.flush()
+    def log(msg):
+        with lock:
+            for f in files:
+                f.write(f"{datetime.datetime.now().isoformat(timespec='milliseconds')} {msg}\n")
+                f.flush()
+    return log
 
 
 class Instrument:
@@ -130,7 +136,7 @@ class Instrument:
     @staticmethod
     def axis(params, n):
         if len(params) != n or params[0].strip().upper() not in AXES:
-            raise bad_data()
+            raise ScpiError(*BAD_DATA)
         return params[0].strip().upper()
 
     @staticmethod
@@ -138,9 +144,9 @@ class Instrument:
         try:
             v = float(text)
         except ValueError:
-            raise bad_data() from None
+            raise ScpiError(*BAD_DATA) from None
         if not math.isfinite(v):
-            raise bad_data()
+            raise ScpiError(*BAD_DATA)
         return v
 
     def execute(self, raw):
@@ -159,7 +165,7 @@ class Instrument:
         try:
             reply = fn(self, params)
         except ScpiError as e:
-            self.push(e.code, e.text)
+            self.push(*e.args)
         if any(header.startswith(p) for p in self.args.error_on):
             self.push(-200, "Execution error")
         if reply is not None and self.args.echo_header and header in VALUE_QUERIES:
@@ -167,74 +173,53 @@ class Instrument:
             reply = f"{header.rstrip('?')} {echo_arg}{reply}"
         return reply
 
-    def cmd_idn(self, p):
-        return IDN
-
-    def cmd_rst(self, p):
-        self.reset()
-
-    def cmd_cls(self, p):
-        self.errors.clear()
-
-    def cmd_opc(self, p):
-        return "1"
-
-    def cmd_err(self, p):
-        return self.errors.popleft() if self.errors else '0,"No error"'
-
     def cmd_stat(self, p):
         modes = {"ON": "ON", "1": "ON", "OFF": "OFF", "0": "OFF", "HOLD": "HOLD"}
         if len(p) != 1 or p[0].strip().upper() not in modes:
-            raise bad_data()
+            raise ScpiError(*BAD_DATA)
         self.mode = modes[p[0].strip().upper()]
         self.update()
 
-    def cmd_stat_q(self, p):
-        return self.mode
-
     def cmd_pres(self, p):
-        ax = self.axis(p, 2)
-        v = self.number(p[1])
-        lo, hi = LIMITS[ax]
-        if not lo <= v <= hi:
+        ax, v = self.axis(p, 2), self.number(p[1])
+        if not LIMITS[ax][0] <= v <= LIMITS[ax][1]:
             raise ScpiError(-222, "Data out of range")
         self.set_target(ax, v)
 
-    def cmd_pres_q(self, p):
-        return fmt(self.target[self.axis(p, 1)])
-
     def cmd_rate(self, p):
-        ax = self.axis(p, 2)
-        v = self.number(p[1])
+        ax, v = self.axis(p, 2), self.number(p[1])
         if not 0.0 < v <= RATE_MAX[ax]:
             raise ScpiError(-222, "Data out of range")
         self.rate[ax] = v
-
-    def cmd_rate_q(self, p):
-        return fmt(self.rate[self.axis(p, 1)])
 
     def cmd_meas(self, p):
         ax = self.axis(p, 1)
         sigma = self.args.noise_ft if ax == "ALT" else self.args.noise_kt
         return fmt(self.actual[ax] + (self.rng.gauss(0.0, sigma) if sigma > 0 else 0.0))
 
-    def cmd_cond(self, p):
-        return str(2 * self.at_setpoint("ALT") + 4 * self.at_ground() + 16 * self.at_setpoint("CAS"))
-
     def cmd_gtgr(self, p):
         self.set_target("ALT", self.args.ground_ft)
         self.set_target("CAS", 0.0)
         self.rate, self.mode = dict(RATE_DEFAULT), "ON"
 
-    def cmd_gtgr_q(self, p):
-        return "1" if self.at_ground() else "0"
 
-
-COMMANDS = {"*IDN?": Instrument.cmd_idn, "*RST": Instrument.cmd_rst, "*CLS": Instrument.cmd_cls,
-            "*OPC?": Instrument.cmd_opc, "SYST:ERR?": Instrument.cmd_err, "SOUR:STAT": Instrument.cmd_stat,
-            "SOUR:STAT?": Instrument.cmd_stat_q, "SOUR:PRES": Instrument.cmd_pres, "SOUR:PRES?": Instrument.cmd_pres_q,
-            "SOUR:RATE": Instrument.cmd_rate, "SOUR:RATE?": Instrument.cmd_rate_q, "MEAS:PRES?": Instrument.cmd_meas,
-            "STAT:OPER:COND?": Instrument.cmd_cond, "SOUR:GTGR": Instrument.cmd_gtgr, "SOUR:GTGR?": Instrument.cmd_gtgr_q}
+COMMANDS = {  # canonical short header -> handler(instrument, params) returning the reply text or None
+    "*IDN?": lambda s, p: IDN,
+    "*RST": lambda s, p: s.reset(),
+    "*CLS": lambda s, p: s.errors.clear(),
+    "*OPC?": lambda s, p: "1",
+    "SYST:ERR?": lambda s, p: s.errors.popleft() if s.errors else '0,"No error"',
+    "SOUR:STAT": Instrument.cmd_stat,
+    "SOUR:STAT?": lambda s, p: s.mode,
+    "SOUR:PRES": Instrument.cmd_pres,
+    "SOUR:PRES?": lambda s, p: fmt(s.target[s.axis(p, 1)]),
+    "SOUR:RATE": Instrument.cmd_rate,
+    "SOUR:RATE?": lambda s, p: fmt(s.rate[s.axis(p, 1)]),
+    "MEAS:PRES?": Instrument.cmd_meas,
+    "STAT:OPER:COND?": lambda s, p: str(2 * s.at_setpoint("ALT") + 4 * s.at_ground() + 16 * s.at_setpoint("CAS")),
+    "SOUR:GTGR": Instrument.cmd_gtgr,
+    "SOUR:GTGR?": lambda s, p: "1" if s.at_ground() else "0",
+}
 
 
 class Session:
@@ -311,30 +296,25 @@ def serve_tcp(session, args, log):
             while True:
                 try:
                     data = conn.recv(4096)
-                except OSError:
-                    data = b""
-                if not data:
-                    log("-- client disconnected")
-                    break
-                out, drop = session.feed(data)
-                try:
-                    if out:
-                        conn.sendall(out)
-                except OSError:
-                    log("-- send failed, client gone")
+                    if not data:
+                        log("-- client disconnected")
+                        break
+                    out, drop = session.feed(data)
+                    conn.sendall(out)
+                except OSError as e:
+                    log(f"-- client gone: {e}")
                     break
                 if drop:
                     log("-- dropping the connection (--drop-after)")
-                    conn.shutdown(socket.SHUT_RDWR)
                     break
 
 
 def open_tty(args):
-    fd = os.open(args.serial, os.O_RDWR | os.O_NOCTTY)
+    fd = os.open(args.serial, os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)  # no wait for carrier on a real tty
+    os.set_blocking(fd, True)
     tty.setraw(fd)
     attrs = termios.tcgetattr(fd)
-    speed = getattr(termios, f"B{args.baud}")
-    attrs[4] = attrs[5] = speed
+    attrs[4] = attrs[5] = getattr(termios, f"B{args.baud}")
     attrs[2] |= termios.CLOCAL | termios.CREAD
     termios.tcsetattr(fd, termios.TCSANOW, attrs)
     return fd
@@ -346,18 +326,19 @@ def serve_serial(session, args, log):
     ready(args.ready_file, "ok")
     while True:
         try:
-            select.select([fd], [], [], 1.0)
+            if not select.select([fd], [], [], 1.0)[0]:
+                continue
             data = os.read(fd, 4096)
         except OSError:
             data = b""
         if not data:  # the other end of a pty pair went away: reopen the path until it is back
             os.close(fd)
             log(f"-- {args.serial}: EOF, reopening")
-            while True:
+            fd = None
+            while fd is None:
                 time.sleep(0.2)
                 try:
                     fd = open_tty(args)
-                    break
                 except OSError:
                     pass
             session.buf = b""
@@ -365,8 +346,8 @@ def serve_serial(session, args, log):
         out, drop = session.feed(data)
         if drop:
             log("-- --drop-after has no effect on a serial line")
-        if out:
-            os.write(fd, out)
+        while out:
+            out = out[os.write(fd, out):]
 
 
 def main():
@@ -379,15 +360,11 @@ def main():
     p.add_argument("--log")
     p.add_argument("--terminator", choices=("cr", "lf", "crlf"), default="lf")
     p.add_argument("--echo-header", action="store_true")
-    p.add_argument("--ground-ft", type=float, default=0.0)
-    p.add_argument("--noise-ft", type=float, default=0.5)
-    p.add_argument("--noise-kt", type=float, default=0.05)
-    p.add_argument("--seed", type=int)
-    p.add_argument("--mute-after", type=int, metavar="N")
-    p.add_argument("--garbage-after", type=int, metavar="N")
-    p.add_argument("--drop-after", type=int, metavar="N")
+    for name, default in (("--ground-ft", 0.0), ("--noise-ft", 0.5), ("--noise-kt", 0.05), ("--leak", 0.0)):
+        p.add_argument(name, type=float, default=default)
+    for name in ("--seed", "--mute-after", "--garbage-after", "--drop-after"):
+        p.add_argument(name, type=int, metavar="N")
     p.add_argument("--drop-every", action="store_true")
-    p.add_argument("--leak", type=float, default=0.0, metavar="FT_PER_S")
     p.add_argument("--stuck", action="store_true")
     p.add_argument("--error-on", action="append", default=[], metavar="PREFIX")
     args = p.parse_args()
@@ -395,7 +372,7 @@ def main():
     if args.drop_after is not None and args.drop_after < 1:
         p.error("--drop-after needs N >= 1")
 
-    log = Log(args.log)
+    log = make_log(args.log)
     inst = Instrument(args)
 
     def tick():

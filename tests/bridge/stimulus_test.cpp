@@ -1,0 +1,198 @@
+// Stimulus devices: profiles as data, reply parsing, the session's write-then-verify against the emulated
+// instrument, the settle rule, and the truth the bench applies.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <deque>
+
+#include "bridge/config/config_error.hpp"
+#include "bridge/stimulus/instrument.hpp"
+#include "bridge/stimulus/profile.hpp"
+#include "bridge/stimulus/session.hpp"
+#include "bridge/stimulus/settle.hpp"
+#include "models/truth/atmosphere.hpp"
+#include "models/truth/bench_truth.hpp"
+
+using namespace hilgate;
+using namespace hilgate::stimulus;
+
+namespace {
+
+// A LineLink straight into an Instrument, on a clock the test moves.
+class InstrumentLink final : public LineLink {
+  public:
+    explicit InstrumentLink(Instrument& i) : instrument_(&i) {}
+    Result<void> send(std::string_view line) override {
+        sent.emplace_back(line);
+        if (auto r = instrument_->handle(line, t_s)) replies_.push_back(*r);
+        return {};
+    }
+    Result<std::string> receive(std::chrono::milliseconds) override {
+        if (replies_.empty()) return tl::unexpected(Error{ErrorKind::no_answer, "no reply"});
+        std::string r = replies_.front();
+        replies_.pop_front();
+        return r;
+    }
+    double t_s = 0;
+    std::vector<std::string> sent;
+
+  private:
+    Instrument* instrument_;
+    std::deque<std::string> replies_;
+};
+
+std::string error_of(auto&& f) {
+    try {
+        f();
+    } catch (const config::ConfigError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+constexpr std::string_view kMinimal = R"(name = "t"
+control = "GO"
+safe = ["STOP"]
+[[quantity]]
+name = "x"
+truth = "pressure_altitude_m"
+unit = "ft"
+set = "X {value}"
+measure = "X?"
+)";
+
+}  // namespace
+
+TEST_CASE("every shipped profile loads, and a profile error names its line") {
+    const auto names = shipped_profiles();
+    CHECK(names.size() == 4);
+    for (auto n : names) {
+        const Profile p = load_profile(std::string(n));
+        CHECK(p.name == n);
+        CHECK(!p.safe.empty());
+        CHECK(!p.quantities.empty());
+    }
+    const Profile adts = load_profile("druck-adts405");
+    REQUIRE(adts.find("altitude"));
+    CHECK(adts.find("altitude")->settled_mask == 2);
+    CHECK(adts.find("cas")->to_si.to_si(1.0) == doctest::Approx(1852.0 / 3600.0));
+
+    CHECK(parse_profile(kMinimal, "p.toml").quantities.size() == 1);
+    std::string bad(kMinimal);
+    bad.replace(bad.find("X {value}"), 9, "X 5");
+    CHECK(error_of([&] { parse_profile(bad, "p.toml"); }).find("p.toml:8:") == 0);
+    bad = kMinimal;
+    bad.replace(bad.find("\"ft\""), 4, "\"furlong\"");
+    CHECK(error_of([&] { parse_profile(bad, "p.toml"); }).find("unknown unit 'furlong'") != std::string::npos);
+    bad = kMinimal;
+    bad.replace(bad.find("safe = [\"STOP\"]"), 15, "");
+    CHECK(error_of([&] { parse_profile(bad, "p.toml"); }).find("safe-state sequence") != std::string::npos);
+    CHECK(error_of([] { load_profile("no-such-set"); }).find("shipped: acutrol-rate-table") != std::string::npos);
+}
+
+TEST_CASE("replies: plain numbers, echoed headers, in-limits flags, garbage and error codes") {
+    CHECK(parse_reply("1234.5", false)->value == 1234.5);
+    CHECK(parse_reply("MEAS:PRES ALT,1234.50\r", true)->value == 1234.5);
+    const auto inl = parse_reply(":SENS:PRES:INL 1013.25, 1", true);
+    REQUIRE(inl);
+    CHECK(inl->value == 1013.25);
+    CHECK(inl->flag == 1.0);
+    CHECK_FALSE(parse_reply("#@!garbage", false));
+    CHECK_FALSE(parse_reply("12.5 ft", false));
+    CHECK_FALSE(parse_reply("", false));
+    CHECK(parse_error_code("0,\"No error\"") == 0);
+    CHECK(parse_error_code("-113,\"Undefined header\"") == -113);
+    CHECK_FALSE(parse_error_code("garbage"));
+    CHECK(fill("SOUR:PRES ALT,{value}", 1234.5) == "SOUR:PRES ALT,1234.5");
+    CHECK(fill("ST={value}", -0.00001) == "ST=0");
+    CHECK(fill("RT={rate}", 100.0) == "RT=100");
+}
+
+TEST_CASE("a session brings the test set up, commands, verifies and reads back; refusals and silence are errors") {
+    Instrument adts(load_profile("druck-adts405"), InstrumentSettings{});
+    InstrumentLink link(adts);
+    Session session(adts.profile(), link);
+    const auto id = session.start({6000.0, 300.0});
+    REQUIRE(id);
+    CHECK(id->find("druck-adts405") != std::string::npos);
+    CHECK(adts.controlling());
+    CHECK(std::find(link.sent.begin(), link.sent.end(), "SOUR:RATE ALT,6000") != link.sent.end());
+
+    REQUIRE(session.command(0, 1500.0));
+    CHECK(adts.target(0) == 1500.0);
+    link.t_s = 30;  // 6000 ft/min: 1500 ft in 15 s, then settled
+    const auto m = session.measure(0);
+    REQUIRE(m);
+    CHECK(m->value == doctest::Approx(1500.0).epsilon(0.001));
+    link.t_s = 31;
+    const auto bits = session.status();
+    REQUIRE(bits);
+    CHECK((*bits & 2u) == 2u);
+
+    const auto refused = session.command(0, 70000.0);  // beyond the profile's limits
+    REQUIRE_FALSE(refused);
+    CHECK(refused.error().kind == ErrorKind::device_error);
+    CHECK(refused.error().message.find("-222") != std::string::npos);
+    CHECK(adts.target(0) == 1500.0);
+
+    REQUIRE(session.safe());
+    CHECK(adts.target(0) == 0.0);
+
+    InstrumentSettings mute;
+    mute.no_response = true;
+    mute.fault_at_s = 0;
+    Instrument silent(load_profile("druck-adts405"), mute);
+    InstrumentLink quiet(silent);
+    Session s2(silent.profile(), quiet);
+    const auto nothing = s2.start({});
+    REQUIRE_FALSE(nothing);
+    CHECK(nothing.error().kind == ErrorKind::no_answer);
+}
+
+TEST_CASE("the echoed-header profile (PACE) reads value and in-limits flag") {
+    Instrument pace(load_profile("druck-pace"), InstrumentSettings{});
+    InstrumentLink link(pace);
+    Session session(pace.profile(), link);
+    REQUIRE(session.start({10.0}));
+    REQUIRE(session.command(0, 900.0));
+    link.t_s = 60;
+    REQUIRE(session.measure(0));
+    link.t_s = 61;
+    const auto m = session.measure(0);
+    REQUIRE(m);
+    CHECK(m->value == doctest::Approx(900.0).epsilon(1e-4));
+    CHECK(m->in_limits == true);
+}
+
+TEST_CASE("settle: tolerance held for the dwell, a maximum wait that makes a stimulus fault once per episode") {
+    SettleTracker t({10.0, 1.0, 5.0});
+    CHECK(t.update(0.0, 1000, 900, std::nullopt) == SettleState::moving);
+    CHECK(t.update(1.0, 1000, 995, std::nullopt) == SettleState::moving);
+    CHECK(t.update(1.5, 1000, 998, std::nullopt) == SettleState::moving);
+    CHECK(t.update(2.0, 1000, 1001, std::nullopt) == SettleState::settled);
+    CHECK(t.update(3.0, 2000, 1001, std::nullopt) == SettleState::moving);
+    CHECK(t.update(8.5, 2000, 1500, std::nullopt) == SettleState::timed_out);
+    CHECK(t.update(9.0, 2000, 1600, std::nullopt) == SettleState::timed_out);
+    CHECK(t.timeouts() == 1);
+    CHECK(t.update(9.5, 2000, 2000, true) == SettleState::timed_out);  // in, not yet for the dwell
+    CHECK(t.update(10.5, 2000, 1000, true) == SettleState::settled);  // the device's flag wins over tolerance
+}
+
+TEST_CASE("bench truth keeps air data consistent: pressure altitude, static pressure, Mach and TAS from CAS") {
+    models::TruthState s;
+    s.pressure_altitude_m = 0;
+    s.static_temperature_k = models::isa::kT0_k + 5;  // ISA + 5 K
+    const models::BenchValue values[] = {{models::BenchQuantity::pressure_altitude_m, 3000.0},
+                                         {models::BenchQuantity::cas_mps, 120.0},
+                                         {models::BenchQuantity::heading_deg, 370.0}};
+    models::apply_bench_truth(s, values);
+    CHECK(s.static_pressure_pa == doctest::Approx(models::isa::pressure_pa(3000.0)));
+    CHECK(s.static_temperature_k == doctest::Approx(models::isa::temperature_k(3000.0) + 5));
+    CHECK(models::isa::cas_from_tas_mps(s.tas_mps, s.static_pressure_pa, s.static_temperature_k) ==
+          doctest::Approx(120.0));
+    CHECK(s.heading_rad == doctest::Approx(10.0 * M_PI / 180.0));
+    CHECK(s.sin_heading == doctest::Approx(std::sin(10.0 * M_PI / 180.0)));
+    models::BenchQuantity q{};
+    CHECK(models::parse_bench_quantity("static_pressure_pa", q));
+    CHECK_FALSE(models::parse_bench_quantity("latitude_deg", q));
+}
