@@ -76,7 +76,7 @@ void check_template(const toml::table& t, std::string_view key, const std::strin
 ProfileQuantity parse_quantity(const toml::table& t) {
     config::check_keys(t,
                        {"name", "truth", "unit", "rate_unit", "set", "set_query", "rate", "rate_query", "measure",
-                        "measure_flag", "min", "max", "max_rate", "settled_mask", "tolerance"},
+                        "measure_flag", "min", "max", "max_rate", "settled_mask", "tolerance", "resolution"},
                        "a profile [[quantity]]");
     ProfileQuantity q;
     q.name = require<std::string>(t, "name", "a profile [[quantity]]");
@@ -104,6 +104,8 @@ ProfileQuantity parse_quantity(const toml::table& t) {
     q.settled_mask = static_cast<std::uint32_t>(mask);
     q.tolerance = get<double>(t, "tolerance").value_or(0);
     if (q.tolerance < 0) fail_at(*t.get("tolerance"), "tolerance must not be negative");
+    q.resolution = get<double>(t, "resolution").value_or(q.resolution);
+    if (!(q.resolution >= 1e-4)) fail_at(*t.get("resolution"), "resolution must be at least 0.0001");
     return q;
 }
 

@@ -34,6 +34,7 @@ struct ProfileQuantity {
     double max_rate = 0;        // rate units (0: no limit); also limits how fast hilgate moves the set-point
     std::uint32_t settled_mask = 0;  // status-query bits that mean "at set-point" (0: not from status)
     double tolerance = 0;       // device units: hilgate's own at-set-point rule
+    double resolution = 0.01;   // device units: set-points are sent rounded to it, read back within half of it
 };
 
 struct Profile {

@@ -100,11 +100,11 @@ Result<void> Session::check_errors(std::string_view after) {
     return tl::unexpected(Error{ErrorKind::device_error, std::string(after) + ": " + all});
 }
 
-Result<void> Session::verify(std::string_view query_text, double expected, std::string_view what) {
+Result<void> Session::verify(std::string_view query_text, double expected, double resolution, std::string_view what) {
     auto v = query_number(query_text);
     if (!v) return tl::unexpected(v.error());
-    // The device may round to its own resolution: agree to 1e-6 relative or 1e-3 of a unit.
-    if (std::abs(*v - expected) > std::max(1e-3, 1e-6 * std::abs(expected)))
+    // What was sent was rounded to the device's resolution: it reads back within half of it.
+    if (std::abs(*v - expected) > 0.5 * resolution + 1e-9 * std::abs(expected))
         return tl::unexpected(Error{ErrorKind::mismatch, std::string(what) + " read back " + std::to_string(*v) +
                                                              ", sent " + std::to_string(expected)});
     return {};
@@ -126,7 +126,8 @@ Result<std::string> Session::start(const std::vector<double>& rates) {
         if (auto ok = send(fill(q.rate, rates[i])); !ok) return tl::unexpected(ok.error());
         if (auto ok = check_errors(q.name + " rate"); !ok) return tl::unexpected(ok.error());
         if (!q.rate_query.empty())
-            if (auto ok = verify(q.rate_query, rates[i], q.name + " rate"); !ok) return tl::unexpected(ok.error());
+            if (auto ok = verify(q.rate_query, rates[i], q.resolution, q.name + " rate"); !ok)
+                return tl::unexpected(ok.error());
     }
     if (auto ok = send(profile_->control); !ok) return tl::unexpected(ok.error());
     if (auto ok = check_errors("control mode"); !ok) return tl::unexpected(ok.error());
@@ -135,14 +136,11 @@ Result<std::string> Session::start(const std::vector<double>& rates) {
 
 Result<void> Session::command(std::size_t quantity, double value, bool check) {
     const auto& q = profile_->quantities.at(quantity);
-    const std::string text = fill(q.set, value);
+    const double sent = std::round(value / q.resolution) * q.resolution;
+    const std::string text = fill(q.set, sent);
     if (auto ok = send(text); !ok || !check) return ok;
     if (auto ok = check_errors(text); !ok) return ok;
-    if (!q.set_query.empty()) {
-        // What was sent, as sent: the decimal text, not the double before formatting.
-        const auto sent = parse_reply(fill("{value}", value), false);
-        return verify(q.set_query, sent ? sent->value : value, q.name + " set-point");
-    }
+    if (!q.set_query.empty()) return verify(q.set_query, sent, q.resolution, q.name + " set-point");
     return {};
 }
 

@@ -71,7 +71,8 @@ class Session {
 
     // *IDN? (when the profile has it), *CLS-style init, each quantity's rate (verified), control mode.
     Result<std::string> start(const std::vector<double>& rates);  // rates in rate units per quantity (0: none)
-    // The set-point, then (check) the error queue and the set-point read back where the profile can.
+    // The set-point rounded to the quantity's resolution, then (check) the error queue and the set-point read
+    // back where the profile can.
     Result<void> command(std::size_t quantity, double value, bool check = true);
     Result<Measured> measure(std::size_t quantity);
     Result<std::uint32_t> status();
@@ -87,7 +88,7 @@ class Session {
     Result<std::string> query(std::string_view command);
     Result<double> query_number(std::string_view command);
     Result<void> check_errors(std::string_view after);
-    Result<void> verify(std::string_view query_text, double expected, std::string_view what);
+    Result<void> verify(std::string_view query_text, double expected, double resolution, std::string_view what);
 
     const Profile* profile_;
     LineLink* link_;

@@ -18,7 +18,7 @@ foreach(script ${HILGATE_INTEGRATION_TESTS})
     TIMEOUT 300)
 endforeach()
 # `hilgate demo` uses fixed paths (/tmp/hilgate-demo) and ports (15020, 15021): one demo at a time.
-foreach(name demo_test rss_test)
+foreach(name demo_test rss_test demo_closed_loop_test)
   if(TEST integration.${name})
     set_tests_properties(integration.${name} PROPERTIES RESOURCE_LOCK hilgate-demo)
   endif()
