@@ -274,9 +274,12 @@ void Engine::run() {
     }
     refresh_fault_windows();  // before the first tick, which may come after the first frames
     stimuli_->command(refs_->commanded());  // the first set-points: where the profile starts
-    stimuli_->attach(loop_, [this] { return clock_s(); }, speed_, [this](const Stimuli::Readback& r) {
-        refs_->set_bench_value(r.truth, r.t_s, r.value_si);
-    });
+    stimuli_->attach(
+        loop_, [this] { return clock_s(); }, speed_,
+        [this](const Stimuli::Readback& r) { refs_->set_bench_value(r.truth, r.t_s, r.value_si); },
+        [this](const StimulusRecord& r) {
+            for (auto* o : observers_) o->on_stimulus(r);
+        });
     loop_.run();
     stimuli_->stop();  // safe state first: the bench is left safe before anything else is torn down
     for (auto& port : ports_) port->stop();  // pollers stop: the final table, record and report agree

@@ -51,6 +51,20 @@ inline SampleRecord silent_sample(const Channel& c, std::size_t i, double t_s, s
             v.reasons(), d,   true,         t_s};
 }
 
+// What a [[stimulus]] device did: a readback (commanded and actual in SI, the settle state), a state change,
+// or a line of its traffic. The views are valid during the call only.
+struct StimulusRecord {
+    enum class Kind : std::uint8_t { readback, state, command, reply, error };
+    Kind kind = Kind::readback;
+    double t_s = 0;               // run time (a readback's capture time)
+    std::string_view device;      // [[stimulus]] name
+    std::string_view quantity;    // the profile quantity (readback), else empty
+    double commanded = 0, actual = 0;  // SI (readback)
+    std::string_view settle;      // settled / moving / not settling (readback)
+    std::string_view text;        // the state and why, or the command / reply / error line
+};
+const char* to_string(StimulusRecord::Kind k);
+
 class RunObserver {
   public:
     virtual ~RunObserver() = default;
@@ -60,6 +74,8 @@ class RunObserver {
     virtual void on_fault(std::string_view name, std::string_view target, bool active, double t_s) = 0;
     // Every raw frame in and out, when the observer wants them (the recorder does; a publisher need not).
     virtual void on_frame(const FrameRecord&) {}
+    // Stimulus readbacks, states and traffic (the recorder keeps them; others may ignore them).
+    virtual void on_stimulus(const StimulusRecord&) {}
 };
 
 }  // namespace hilgate::engine

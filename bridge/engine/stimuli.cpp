@@ -25,6 +25,17 @@ std::size_t truth_index(const std::string& name) {
 }
 }  // namespace
 
+const char* to_string(StimulusRecord::Kind k) {
+    switch (k) {
+        case StimulusRecord::Kind::readback: return "readback";
+        case StimulusRecord::Kind::state: return "state";
+        case StimulusRecord::Kind::command: return "command";
+        case StimulusRecord::Kind::reply: return "reply";
+        case StimulusRecord::Kind::error: return "error";
+    }
+    return "?";
+}
+
 Stimuli::Stimuli(const config::BridgeConfig& config, bool open) : gated_(config.parameters.size(), false) {
     feeders_.resize(config.parameters.size());
     if (config.stimuli.empty()) return;
@@ -61,11 +72,13 @@ Stimuli::~Stimuli() {
 }
 
 void Stimuli::attach(EventLoop& loop, std::function<double()> clock, double speed,
-                     std::function<void(const Readback&)> on_readback) {
+                     std::function<void(const Readback&)> on_readback,
+                     std::function<void(const StimulusRecord&)> on_record) {
     if (devices_.empty()) return;
     clock_ = std::move(clock);
     speed_ = speed;
     on_readback_ = std::move(on_readback);
+    on_record_ = std::move(on_record);
     loop.add(fd_, EPOLLIN, [this](std::uint32_t) { on_readable(); });
     for (auto& d : devices_)
         if (d.worker) d.worker->start();
@@ -92,8 +105,18 @@ void Stimuli::on_readable() {
         if (!d.worker) continue;
         d.worker->drain([&](const stimulus::StimulusEvent& e) {
             using Kind = stimulus::StimulusEvent::Kind;
+            // Its time in run time: the age on the monotonic clock, scaled by the run's speed.
+            const double t = now - static_cast<double>(now_ns - e.mono_ns) * 1e-9 * speed_;
+            StimulusRecord r;
+            r.t_s = t;
+            r.device = d.config->name;
+            r.text = e.text.data();
             if (e.kind == Kind::traffic) {
                 ++traffic_;
+                r.kind = e.traffic == stimulus::TrafficKind::command ? StimulusRecord::Kind::command
+                         : e.traffic == stimulus::TrafficKind::reply ? StimulusRecord::Kind::reply
+                                                                     : StimulusRecord::Kind::error;
+                if (on_record_) on_record_(r);
                 return;
             }
             if (e.kind == Kind::state) {
@@ -101,12 +124,14 @@ void Stimuli::on_readable() {
                 d.why = e.text.data();
                 if (e.state == stimulus::DeviceState::failed) d.last_failure = d.why;
                 changed = true;
+                r.kind = StimulusRecord::Kind::state;
+                const std::string text = std::string(stimulus::to_string(e.state)) + ": " + d.why;
+                r.text = text;
+                if (on_record_) on_record_(r);
                 return;
             }
             auto& q = d.quantities[e.quantity];
             const auto& pq = d.config->profile.quantities[d.config->quantities[e.quantity].profile_index];
-            // The capture time in run time: its age on the monotonic clock, scaled by the run's speed.
-            const double t = now - static_cast<double>(now_ns - e.mono_ns) * 1e-9 * speed_;
             if (q.t_s >= 0 && q.settle != stimulus::SettleState::settled) q.unsettled_s += t - q.t_s;
             if (e.settle == stimulus::SettleState::timed_out && q.settle != stimulus::SettleState::timed_out)
                 ++q.timeouts;
@@ -117,6 +142,15 @@ void Stimuli::on_readable() {
             q.t_s = t;
             ++q.readbacks;
             if (d.is_truth[e.quantity] && on_readback_) on_readback_({di, e.quantity, d.truth[e.quantity], t, q.actual_si});
+            if (on_record_) {
+                r.kind = StimulusRecord::Kind::readback;
+                r.quantity = pq.name;
+                r.commanded = q.commanded_si;
+                r.actual = q.actual_si;
+                r.settle = stimulus::to_string(q.settle);
+                r.text = {};
+                on_record_(r);
+            }
         });
     }
     if (changed) update_gates();

@@ -11,6 +11,7 @@
 
 #include "bridge/config/bridge_config.hpp"
 #include "bridge/engine/event_loop.hpp"
+#include "bridge/engine/observer.hpp"
 #include "bridge/stimulus/worker.hpp"
 #include "models/truth/bench_truth.hpp"
 
@@ -39,8 +40,10 @@ class Stimuli {
 
     bool empty() const { return devices_.empty(); }
     // The workers start; their eventfd joins the loop. `clock`: run time now; `speed`: run s per wall s.
+    // `on_record`: every readback, state change and traffic line, for the observers (may be empty).
     void attach(EventLoop& loop, std::function<double()> clock, double speed,
-                std::function<void(const Readback&)> on_readback);
+                std::function<void(const Readback&)> on_readback,
+                std::function<void(const StimulusRecord&)> on_record);
     // Model tick: the set-points from the commanded (profile or CSV) truth.
     void command(const models::TruthState& commanded);
     // The parameter's validation waits: a stimulus feeding it is not settled, or not running.
@@ -74,6 +77,7 @@ class Stimuli {
     std::function<double()> clock_;
     double speed_ = 1;
     std::function<void(const Readback&)> on_readback_;
+    std::function<void(const StimulusRecord&)> on_record_;
     std::uint64_t traffic_ = 0;
     bool started_ = false;
 };

@@ -106,12 +106,13 @@ class FrameBlocks {
 struct Inserts {
     SampleInserts samples;
     FrameBlocks frames;
-    Statement health, fault;
+    Statement health, fault, stimulus;
     Inserts(Database& db, std::size_t batch_rows)
         : samples(db),
           frames(db, batch_rows),
           health(db.prepare("INSERT INTO health VALUES(?, ?, ?, ?, ?)")),
-          fault(db.prepare("INSERT INTO faults VALUES(?, ?, ?, ?)")) {}
+          fault(db.prepare("INSERT INTO faults VALUES(?, ?, ?, ?)")),
+          stimulus(db.prepare("INSERT INTO stimulus VALUES(?, ?, ?, ?, ?, ?, ?, ?)")) {}
 };
 
 }  // namespace
@@ -140,9 +141,17 @@ void SqliteRecorder::writer_loop() {
             q.frames.flush();
             rows = std::max(n, frames);
             rows = std::max(rows, events_.drain(options_.batch_rows, [&](const Event& e) {
-                if (e.is_fault) {
+                if (e.kind == Event::Kind::fault) {
                     q.fault.bind(1, std::string_view(e.name)).bind(2, std::string_view(e.target));
                     q.fault.bind(3, static_cast<std::int64_t>(e.active)).bind(4, e.t_s).exec();
+                } else if (e.kind == Event::Kind::stimulus) {
+                    const bool readback = e.stimulus == engine::StimulusRecord::Kind::readback;
+                    auto& st = q.stimulus;
+                    st.bind(1, e.t_s).bind(2, std::string_view(e.name)).bind(3, std::string_view(e.quantity));
+                    st.bind(4, std::string_view(engine::to_string(e.stimulus)));
+                    if (readback) st.bind(5, e.commanded).bind(6, e.actual).bind(7, std::string_view(e.settle));
+                    else st.bind_null(5).bind_null(6).bind_null(7);
+                    st.bind(8, std::string_view(e.target)).exec();
                 } else {
                     const auto& t = e.health.transition;
                     q.health.bind(1, static_cast<std::int64_t>(e.health.parameter)).bind(2, t.t_s);

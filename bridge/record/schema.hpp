@@ -4,7 +4,7 @@
 // Values are SI with angles in degrees; `parameters.unit` names the unit. Enumerations are stored as text in
 // the small tables and as integers in `samples` (health 0 ok, 1 suspect, 2 failed; publish_status 0 normal, 1
 // ncd, 2 failure_warning, 3 test; reasons is the bit set of validate::Reason: 1 residual, 2 status, 4
-// failure, 8 parity, 16 stale, 32 frozen, 64 no reference).
+// failure, 8 parity, 16 stale, 32 frozen, 64 no reference, 128 stimulus).
 //
 //   meta(key, value)              schema_version, hilgate_version, bench, seed, config_path, started_utc_ns,
 //                                 finished_utc_ns, end_s, interrupted (0/1), complete (0/1: finish() ran),
@@ -32,18 +32,23 @@
 //                                 the 32-bit word little-endian, flags = converter channel), 1 CAN frame (id with
 //                                 bit 31 set = extended, flags bit 0 FD, 1 BRS, 2 remote, 3 error frame);
 //                                 direction 0 in, 1 out
+//   stimulus(t_s, device, quantity, kind, commanded, actual, settle, text)   what each [[stimulus]] did:
+//                                 kind readback (commanded / actual in SI, settle: settled, moving, not
+//                                 settling), state (text: connecting / running / FAILED / safe and why),
+//                                 command, reply or error (text: the line); quantity only on readbacks
 //
 // The recorder's own counters (scope 'recorder'): samples_queued, samples_written, samples_dropped (queue
 // full), events_dropped, frames_queued, frames_written, frames_dropped, batches, max_queue_fill,
 // write_errors, writer_promotions (a queue passed half full: the SCHED_IDLE writer went back to normal
 // priority). Schema 2 added buses and frames (one row per frame); schema 3 packs the frames into
-// frame_blocks and adds samples.silent and t_decided_s (schema 2 records are still read). A run whose
+// frame_blocks and adds samples.silent and t_decided_s (schema 2 records are still read); schema 4 adds stimulus,
+// and reasons bit 128 (stimulus: the sample was not judged while its stimulus was not settled). A run whose
 // samples_dropped is not 0 says so in the report.
 #include <string_view>
 
 namespace hilgate::record {
 
-inline constexpr int kSchemaVersion = 3;
+inline constexpr int kSchemaVersion = 4;
 
 inline constexpr std::string_view kSchemaSql = R"(
 CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT);
@@ -63,6 +68,8 @@ CREATE TABLE IF NOT EXISTS false_alarms(parameter TEXT, t_s REAL, reasons TEXT);
 CREATE TABLE IF NOT EXISTS counters(scope TEXT, name TEXT, value INTEGER);
 CREATE TABLE IF NOT EXISTS buses(idx INTEGER PRIMARY KEY, name TEXT, kind TEXT, interface TEXT);
 CREATE TABLE IF NOT EXISTS frame_blocks(first_t_s REAL, last_t_s REAL, count INTEGER, records BLOB);
+CREATE TABLE IF NOT EXISTS stimulus(t_s REAL, device TEXT, quantity TEXT, kind TEXT, commanded REAL, actual REAL,
+  settle TEXT, text TEXT);
 )";
 
 }  // namespace hilgate::record

@@ -19,7 +19,8 @@ namespace hilgate::record {
 
 namespace {
 
-void copy_name(char (&dst)[96], std::string_view src) {
+template <std::size_t N>
+void copy_name(char (&dst)[N], std::string_view src) {
     const std::size_t n = std::min(src.size(), sizeof dst - 1);
     std::memcpy(dst, src.data(), n);
     dst[n] = '\0';
@@ -157,11 +158,25 @@ void SqliteRecorder::on_health(const engine::HealthEvent& e) {
 
 void SqliteRecorder::on_fault(std::string_view name, std::string_view target, bool active, double t_s) {
     Event ev;
-    ev.is_fault = true;
+    ev.kind = Event::Kind::fault;
     ev.active = active;
     ev.t_s = t_s;
     copy_name(ev.name, name);
     copy_name(ev.target, target);
+    if (!push_or_wait(events_, ev)) events_dropped_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void SqliteRecorder::on_stimulus(const engine::StimulusRecord& r) {
+    Event ev;
+    ev.kind = Event::Kind::stimulus;
+    ev.t_s = r.t_s;
+    ev.stimulus = r.kind;
+    ev.commanded = r.commanded;
+    ev.actual = r.actual;
+    copy_name(ev.name, r.device);
+    copy_name(ev.target, r.text);
+    copy_name(ev.quantity, r.quantity);
+    copy_name(ev.settle, r.settle);
     if (!push_or_wait(events_, ev)) events_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 

@@ -85,6 +85,7 @@ class SqliteRecorder final : public engine::RunObserver {
     void on_health(const engine::HealthEvent& e) override;
     void on_fault(std::string_view name, std::string_view target, bool active, double t_s) override;
     void on_frame(const engine::FrameRecord& f) override;
+    void on_stimulus(const engine::StimulusRecord& r) override;
 
     // Flushes the queues, stops the writer, writes counters, fault windows and the summary. Call once, from
     // the thread that feeds the observer, after the run.
@@ -97,12 +98,16 @@ class SqliteRecorder final : public engine::RunObserver {
 
   private:
     struct Event {
-        bool is_fault = false;
+        enum class Kind : std::uint8_t { health, fault, stimulus } kind = Kind::health;
         engine::HealthEvent health{};
         bool active = false;
         double t_s = 0;
-        char name[96] = {};
-        char target[96] = {};
+        char name[96] = {};    // fault name; stimulus: device
+        char target[96] = {};  // fault target; stimulus: the command, reply, error or state text
+        engine::StimulusRecord::Kind stimulus = engine::StimulusRecord::Kind::readback;
+        char quantity[32] = {};
+        char settle[16] = {};
+        double commanded = 0, actual = 0;
     };
     SqliteRecorder(std::unique_ptr<Database> db, std::string path, std::size_t parameters,
                    RecorderOptions options);

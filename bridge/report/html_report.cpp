@@ -1,6 +1,7 @@
 #include "bridge/report/html_report.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <set>
 
 #include "bridge/report/svg_plot.hpp"
@@ -22,7 +23,8 @@ svg.plot{display:block;max-width:100%;height:auto}
 .expected{fill:#1f5fa8;stroke:#1f5fa8;stroke-width:1}.measured{fill:#d2691e;stroke:#d2691e;stroke-width:1}
 .residual{fill:#6b3fa0;stroke:#6b3fa0;stroke-width:1}.fault{fill:#e33;fill-opacity:.13;stroke:none}
 .detect{stroke:#b00;stroke-width:2;stroke-dasharray:4 3}.h-ok{fill:#4caf50}.h-suspect{fill:#f0a020}
-.h-failed{fill:#d32f2f}.legend span{display:inline-block;margin-right:14px}
+.h-failed{fill:#d32f2f}.commanded{fill:none;stroke:#777;stroke-width:1.2;stroke-dasharray:5 3}
+.applied{fill:none;stroke:#1f5fa8;stroke-width:1.4}.legend span{display:inline-block;margin-right:14px}
 .sw{display:inline-block;width:12px;height:12px;vertical-align:middle;margin-right:4px}
 pre{background:#f6f6f6;padding:8px;overflow:auto;max-height:400px}
 )";
@@ -157,6 +159,23 @@ std::string counters_table(const RunData& run) {
     return s;
 }
 
+std::string stimulus_section(const RunData& run) {
+    if (run.stimuli.empty()) return "";
+    std::string s =
+        "<h2>Stimulus: commanded, applied and measured</h2>\n<p class=legend><span><i class=sw "
+        "style=\"background:#777\"></i>commanded (the truth's set-point, after the device's limits)</span><span><i "
+        "class=sw style=\"background:#1f5fa8\"></i>applied (the device's readback: the models' truth)</span><span><i "
+        "class=sw style=\"background:#d2691e\"></i>measured by the sensor it feeds</span> (SI units)</p>\n";
+    for (const auto& q : run.stimuli) {
+        s += fmt::format("<h3>{}.{}</h3><p>{} readbacks, {} while not settled (their samples were not judged)"
+                         "{}</p>\n",
+                         escape(q.device), escape(q.quantity), q.readbacks, q.not_settled,
+                         q.feeds.empty() ? "" : " &middot; feeds " + escape(fmt::format("{}", fmt::join(q.feeds, ", "))));
+        s += stimulus_plot(run, q);
+    }
+    return s;
+}
+
 std::string parameter_section(const RunData& run, const ParameterData& p) {
     std::string s = fmt::format(R"(<section class="parameter" id="p-{}"><h3>{} {}</h3>)", p.info.idx,
                                 escape(p.info.name), badge(p.passed));
@@ -187,7 +206,7 @@ std::string html_report(const RunData& run, const ReportOptions& options) {
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>hilgate report: " +
         escape(run.meta_or("bench", "?")) + "</title><style>" + std::string(kStyle) +
         "</style></head><body>\n";
-    s += header(run) + faults_table(run) + budget_table(run, options) + counters_table(run);
+    s += header(run) + faults_table(run) + budget_table(run, options) + counters_table(run) + stimulus_section(run);
     s += "<h2>Parameters</h2>\n" + std::string(kLegend) + "\n";
     for (const auto& p : run.parameters) s += parameter_section(run, p);
     s += "<h2>Configuration</h2>\n<details><summary>the configuration of this run</summary><pre>" +

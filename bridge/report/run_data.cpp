@@ -4,7 +4,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include <toml++/toml.h>
+
 #include "bridge/record/sqlite_db.hpp"
+#include "bridge/validate/validator.hpp"
 
 namespace hilgate::report {
 
@@ -134,7 +137,7 @@ void stream_samples(Database& db, RunData& run, const ReportOptions& options) {
     const double span = run.t1_s - run.t0_s;
     auto q = db.prepare(
         std::string(
-            "SELECT parameter, t_capture_s, measured, expected, sigma, residual FROM samples WHERE ") +
+            "SELECT parameter, t_capture_s, measured, expected, sigma, residual, reasons FROM samples WHERE ") +
         record::measured_samples(db));
     while (q.step()) {
         const auto i = static_cast<std::size_t>(q.integer(0));
@@ -151,6 +154,8 @@ void stream_samples(Database& db, RunData& run, const ReportOptions& options) {
                                           [t](const auto& w) { return t >= w.first && t <= w.second; });
         if (in_fault)
             ++p.stats.in_faults;
+        else if (q.integer(6) & validate::kStimulus)
+            ++p.stats.paused;
         else if (!with_reference)
             ++p.stats.no_reference;
         else
@@ -171,6 +176,50 @@ void judge(ParameterData& p, const ReportOptions& o) {
     p.passed = p.verdict_reason.empty();
 }
 
+// The parameters each stimulus quantity feeds, from the recorded configuration.
+std::vector<std::string> feeds_of(const toml::table& config, const std::string& device, const std::string& quantity) {
+    std::vector<std::string> out;
+    const auto* list = config["stimulus"].as_array();
+    if (!list) return out;
+    for (const auto& node : *list) {
+        const auto* t = node.as_table();
+        if (!t || (*t)["name"].value_or(std::string()) != device) continue;
+        if (const auto* feeds = (*t)["quantity"][quantity]["feeds"].as_array())
+            for (const auto& f : *feeds)
+                if (auto name = f.value<std::string>()) out.push_back(*name);
+    }
+    return out;
+}
+
+void load_stimuli(Database& db, RunData& run) {
+    if (!db.has_table("stimulus")) return;
+    toml::table config;
+    try {
+        config = toml::parse(run.config_text);
+    } catch (const toml::parse_error&) {
+    }
+    for (auto q = db.prepare("SELECT device, quantity, count(*), sum(settle != 'settled') FROM stimulus WHERE kind = "
+                             "'readback' GROUP BY device, quantity ORDER BY device, quantity");
+         q.step();) {
+        StimulusSeries s{q.text(0), q.text(1), {}, {}, {}, {}, static_cast<std::uint64_t>(q.integer(2)),
+                         static_cast<std::uint64_t>(q.integer(3))};
+        s.feeds = feeds_of(config, s.device, s.quantity);
+        run.stimuli.push_back(std::move(s));
+    }
+    for (auto& s : run.stimuli) {
+        const std::uint64_t every = std::max<std::uint64_t>(1, s.readbacks / 2000);
+        auto q = db.prepare("SELECT t_s, commanded, actual FROM stimulus WHERE kind = 'readback' AND device = ? AND "
+                            "quantity = ? ORDER BY rowid");
+        q.bind(1, std::string_view(s.device)).bind(2, std::string_view(s.quantity));
+        for (std::uint64_t i = 0; q.step(); ++i) {
+            if (i % every) continue;
+            s.t_s.push_back(q.real(0));
+            s.commanded.push_back(q.real(1));
+            s.actual.push_back(q.real(2));
+        }
+    }
+}
+
 }  // namespace
 
 RunData load_run(Database& db, const ReportOptions& options) {
@@ -185,6 +234,7 @@ RunData load_run(Database& db, const ReportOptions& options) {
     run.t1_s = std::max(
         {range.is_null(1) ? 0.0 : range.real(1), std::stod(run.meta_or("end_s", "0")), run.t0_s + 1});
     stream_samples(db, run, options);
+    load_stimuli(db, run);
     if (db.has_column("samples", "silent"))
         for (auto q =
                  db.prepare("SELECT parameter, count(*) FROM samples WHERE silent = 1 GROUP BY parameter");

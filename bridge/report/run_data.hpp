@@ -37,6 +37,7 @@ struct BudgetStats {
     std::uint64_t counted = 0;  // in the budget (with a reference, outside fault windows)
     std::uint64_t in_faults = 0;
     std::uint64_t no_reference = 0;
+    std::uint64_t paused = 0;  // not judged: the stimulus feeding it was not settled (reasons & stimulus)
     std::uint64_t within_k = 0, within_1 = 0, within_2 = 0, within_3 = 0;
     double sum_z2 = 0, sum_z = 0, sum_r2 = 0, sum_s2 = 0;
     void add(double residual, double sigma, double k);
@@ -78,11 +79,22 @@ struct FaultRow {
     std::string reasons;
 };
 
+// One [[stimulus]] quantity over the run (readbacks, decimated to about 2000 points): what hilgate commanded,
+// what the device measured it applied (SI), and the parameters it feeds (their measured values are plotted
+// with it).
+struct StimulusSeries {
+    std::string device, quantity;
+    std::vector<double> t_s, commanded, actual;
+    std::vector<std::string> feeds;
+    std::uint64_t readbacks = 0, not_settled = 0;
+};
+
 struct RunData {
     std::map<std::string, std::string> meta;
     std::string config_text;
     double t0_s = 0, t1_s = 1;  // the plots' time axis
     std::vector<ParameterData> parameters;
+    std::vector<StimulusSeries> stimuli;
     std::vector<FaultRow> windows;         // the campaign (outcome fields empty)
     std::vector<FaultRow> outcomes;        // per fault and parameter
     std::vector<Transition> false_alarms;  // `from` holds the parameter name

@@ -203,4 +203,32 @@ std::string health_strip(const RunData& run, const ParameterData& p) {
     return s + fault_marks(run, p, f) + "</svg>";
 }
 
+std::string stimulus_plot(const RunData& run, const StimulusSeries& s) {
+    std::vector<const ParameterData*> fed;
+    for (const auto& name : s.feeds)
+        for (const auto& p : run.parameters)
+            if (p.info.name == name) fed.push_back(&p);
+    double lo = INFINITY, hi = -INFINITY;
+    for (std::size_t i = 0; i < s.t_s.size(); ++i)
+        lo = std::min({lo, s.commanded[i], s.actual[i]}), hi = std::max({hi, s.commanded[i], s.actual[i]});
+    for (const auto* p : fed) {
+        const auto [l, h] = range_of(p->buckets, [](const Bucket& b) { return std::pair{b.measured_min, b.measured_max}; });
+        lo = std::min(lo, l), hi = std::max(hi, h);
+    }
+    if (!std::isfinite(lo) || !(hi > lo)) lo = std::isfinite(lo) ? lo - 1 : 0, hi = lo + 2;
+    const Frame f{run.t0_s, run.t1_s, lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo), 230};
+    std::string out = open_svg(f, s.device + "." + s.quantity + ": commanded, applied, measured");
+    out += axes(f, true);
+    const auto line = [&](const std::vector<double>& v, std::string_view css) {
+        std::string d;
+        for (std::size_t i = 0; i < s.t_s.size(); ++i)
+            d += fmt::format("{}{:.1f},{:.1f}", i ? 'L' : 'M', f.px(s.t_s[i]), f.py(v[i]));
+        return d.empty() ? std::string() : fmt::format(R"(<path class="{}" d="{}"/>)", css, d);
+    };
+    for (const auto* p : fed)
+        out += envelope(run, *p, f, "measured", [](const Bucket& b) { return std::pair{b.measured_min, b.measured_max}; });
+    out += line(s.commanded, "commanded") + line(s.actual, "applied");
+    return out + "</svg>";
+}
+
 }  // namespace hilgate::report

@@ -18,5 +18,7 @@ std::vector<double> nice_ticks(double lo, double hi, int count);
 std::string value_plot(const RunData& run, const ParameterData& p);
 std::string residual_plot(const RunData& run, const ParameterData& p);
 std::string health_strip(const RunData& run, const ParameterData& p);
+// A stimulus quantity: commanded and applied (its readback), and the measured values of the parameters it feeds.
+std::string stimulus_plot(const RunData& run, const StimulusSeries& s);
 
 }  // namespace hilgate::report
