@@ -62,6 +62,7 @@ int replay_record(const ReplayArgs& args) {
     const auto info = replay::read_info(in);
     const auto config = config_for(args, info);
     replay::Replayer replayer(config, info.windows);
+    replayer.set_stimulus(replay::RecordedStimulus(in, config));
     std::unique_ptr<record::SqliteRecorder> recorder;
     const std::string out = args.out.empty() ? default_out(args.input) : args.out;
     if (!args.no_record) {
@@ -93,6 +94,8 @@ int replay_record(const ReplayArgs& args) {
     std::cout << "Replayed " << replayer.samples() << " samples in " << wall_s << " s ("
               << static_cast<std::uint64_t>(static_cast<double>(replayer.samples()) / std::max(wall_s, 1e-9))
               << " samples/s); health differs from the record on " << changed << " samples\n";
+    if (!config.stimuli.empty())
+        std::cout << "Stimulus: " << replayer.stimulus_readbacks() << " recorded readbacks were the truth\n";
     if (recorder) {
         recorder->finish(totals_of(replayer), summary);
         record::Database db(out, record::Database::Mode::create);

@@ -177,7 +177,7 @@ class EmulatedTestSet {
         const std::string s = std::to_string(speed);
         std::vector<std::string> args{"hilgate", "emulate", "testset", "--tcp", "127.0.0.1:15025",
                                       "--profile", "druck-adts405", "--speed", s, "--quiet",
-                                      "--leak", "200", "--fault-at", "110", "--fault-for", "40"};
+                                      "--leak", "200", "--fault-at", "110", "--fault-for", "30"};
         std::vector<char*> argv;
         for (auto& a : args) argv.push_back(a.data());
         argv.push_back(nullptr);
@@ -295,7 +295,7 @@ DESCRIPTION
   commands an emulated Druck ADTS 405 test set over SCPI on 127.0.0.1:15025 (`hilgate emulate testset`,
   started as a child), whose measured pressures become the truth of the models; the air data computer on a
   pty is validated against what the test set applied, with its validation paused while the test set is
-  not at its set-point. A scripted test-set leak (t = 110-150 s) must show as a stimulus fault, and the
+  not at its set-point. A scripted test-set leak (t = 110-140 s) must show as a stimulus fault, and the
   air data computer's scripted airspeed bias must still be detected. The test set is sent to ground at
   the end, on Ctrl-C and on SIGTERM.
 

@@ -81,7 +81,7 @@ void Stimuli::attach(EventLoop& loop, std::function<double()> clock, double spee
     on_record_ = std::move(on_record);
     loop.add(fd_, EPOLLIN, [this](std::uint32_t) { on_readable(); });
     for (auto& d : devices_)
-        if (d.worker) d.worker->start();
+        if (d.worker) d.worker->start(speed_);
     started_ = true;
 }
 

@@ -30,6 +30,7 @@ Replayer::Replayer(const config::BridgeConfig& config, std::vector<engine::Fault
 void Replayer::step_to(double t_s) {
     while (refs_.t_s() + model_dt_s_ <= t_s + 1e-9) {
         // Accumulated like the engine's steps, so the step times (and the references) are bit-identical.
+        stimulus_.advance(refs_.t_s() + model_dt_s_, refs_);
         refs_.step(refs_.t_s() + model_dt_s_);
         const double now = refs_.t_s();
         for (std::size_t i = 0; i < channels_.size(); ++i) {
@@ -61,7 +62,10 @@ void Replayer::feed(const RecordedSample& s) {
     const std::size_t i = s.parameter;
     const auto m = streams_.measurement(s);
     engine::Channel& c = channels_[i];
-    const auto d = c.on_measurement(m, refs_.at(i, m.t_s), events_, i);
+    stimulus_.advance(m.t_s, refs_);
+    engine::ReferenceValue ref = refs_.at(i, m.t_s);
+    ref.paused = stimulus_.gated(i);
+    const auto d = c.on_measurement(m, ref, events_, i);
     refs_.observe(i, m, c);
     ++samples_;
     if (observers_.empty()) return;

@@ -15,6 +15,7 @@
 #include "bridge/engine/observer.hpp"
 #include "bridge/engine/references.hpp"
 #include "bridge/engine/summary.hpp"
+#include "bridge/replay/recorded_stimulus.hpp"
 #include "bridge/replay/recorded_stream.hpp"
 
 namespace hilgate::replay {
@@ -25,6 +26,9 @@ public:
     Replayer(const config::BridgeConfig& config, std::vector<engine::FaultWindow> windows);
 
     void add_observer(engine::RunObserver* o) { observers_.push_back(o); }
+    // The record's stimulus readbacks: the truth the bench applied, and the settle states that gate validation.
+    void set_stimulus(RecordedStimulus s) { stimulus_ = std::move(s); }
+    std::uint64_t stimulus_readbacks() const { return stimulus_.applied(); }
     // One recorded sample; the models are stepped up to its capture time first. Samples of an unknown
     // parameter (a configuration with fewer parameters) are counted and skipped.
     void feed(const RecordedSample& s);
@@ -47,6 +51,7 @@ private:
     const config::BridgeConfig* config_;
     engine::References refs_;
     RecordedStreams streams_;
+    RecordedStimulus stimulus_;
     std::vector<engine::Channel> channels_;
     std::vector<engine::FaultWindow> windows_;
     std::vector<bool> fault_active_;

@@ -85,7 +85,8 @@ StimulusWorker::StimulusWorker(const config::StimulusConfig& config, int notify_
 
 StimulusWorker::~StimulusWorker() { stop(); }
 
-void StimulusWorker::start() {
+void StimulusWorker::start(double speed) {
+    speed_ = speed;
     thread_ = std::thread([this] { run(); });
 }
 
@@ -257,7 +258,7 @@ bool StimulusWorker::cycle(Session& session) {
         std::optional<bool> device_says;
         if (q.settled_mask) device_says = (status & q.settled_mask) == q.settled_mask;
         else if (q.measure_flag) device_says = e.settle == SettleState::settled;
-        e.settle = settle_[e.quantity].update(now, e.commanded, e.value, device_says);
+        e.settle = settle_[e.quantity].update(now * speed_, e.commanded, e.value, device_says);
         push(e);
     }
     counters_.cycles.fetch_add(1, std::memory_order_relaxed);

@@ -68,7 +68,8 @@ class StimulusWorker {
     StimulusWorker(const StimulusWorker&) = delete;
     StimulusWorker& operator=(const StimulusWorker&) = delete;
 
-    void start();
+    // `speed`: run seconds per wall second; the settle rule's dwell and maximum wait are in run seconds.
+    void start(double speed = 1.0);
     // Ends the worker after its safe-state sequence (sent on the open link, or on a new one). Idempotent.
     void stop();
     // Engine thread: the latest set-point of quantity `q`, in SI. No lock, no syscall.
@@ -110,6 +111,7 @@ class StimulusWorker {
     std::condition_variable wake_;
     bool stopping_ = false;
     double last_cycle_s_ = 0;
+    double speed_ = 1;
 };
 
 }  // namespace hilgate::stimulus

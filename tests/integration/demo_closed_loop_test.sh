@@ -2,16 +2,40 @@
 # `hilgate demo --bench closed-loop` end to end: the flight commands an emulated ADTS over SCPI/TCP, the
 # air data computer is validated against the test set's readback; the scripted test-set leak must show as a
 # stimulus fault without blaming the sensor, the scripted ADC bias must be detected, exit 0, safe state sent.
+# The record keeps the stimulus traffic and readbacks; replay re-validates with the recorded readbacks as truth.
 set -euo pipefail
 : "${HILGATE:?}"
-out=$(mktemp)
-trap 'rm -f "$out"' EXIT
+dir=$(mktemp -d)
+out=$dir/demo.out
+trap 'rm -rf "$dir"' EXIT
 fail() { tail -40 "$out"; echo "FAIL: $*" >&2; exit 1; }
-"$HILGATE" demo --bench closed-loop --no-status --no-record >"$out" 2>&1 || fail "demo exit $?"
+"$HILGATE" demo --bench closed-loop --no-status --record "$dir/cl.db" >"$out" 2>&1 || fail "demo exit $?"
 grep -q 'VERDICT: PASS' "$out" || fail "verdict"
 grep -q 'DETECTED  bias adc.cas_mps' "$out" || fail "the ADC fault was not detected"
 grep -q 'adts.altitude did not settle within 20 s' "$out" || fail "the test-set leak is not a stimulus fault"
 grep -q 'False alarms (FAILED with no fault): 0' "$out" || fail "the sensor was blamed"
 grep -q 'stimulus adts: safe state sent (SOUR:GTGR)' "$out" || fail "no safe state"
 grep -Eq 'adts +stimulus +running .*altitude' "$out" || fail "no stimulus status line"
+grep -q 'Stimulus: commanded, applied and measured' "$dir/cl.html" || fail "no stimulus section in the report"
+"$HILGATE" replay "$dir/cl.db" --out "$dir/replay.db" >"$dir/replay.out" 2>&1 || { out=$dir/replay.out; fail "replay"; }
+grep -Eq 'Stimulus: [1-9][0-9]* recorded readbacks were the truth' "$dir/replay.out" || { out=$dir/replay.out; fail "replay readbacks"; }
+/usr/bin/python3 - "$dir/cl.db" "$dir/replay.db" <<'PY' || fail "record / replay of the stimulus"
+import sqlite3, sys
+live, rep = sqlite3.connect(sys.argv[1]), sqlite3.connect(sys.argv[2])
+kinds = dict(live.execute("SELECT kind, count(*) FROM stimulus GROUP BY kind"))
+assert kinds.get("command", 0) > 1000 and kinds.get("reply", 0) > 1000 and kinds.get("readback", 0) > 500, kinds
+assert any(t.startswith("running") for (t,) in live.execute("SELECT text FROM stimulus WHERE kind = 'state'"))
+# During the leak the test set is far from its set-point ...
+gap = live.execute("SELECT max(abs(actual - commanded)) FROM stimulus WHERE kind = 'readback' AND quantity = "
+                   "'altitude' AND t_s BETWEEN 125 AND 145").fetchone()[0]
+assert gap > 200, gap
+# ... and the replayed references follow what it applied, not the profile: the ADC stays within metres of them.
+p = rep.execute("SELECT idx FROM parameters WHERE name = 'pressure_altitude'").fetchone()[0]
+worst = rep.execute("SELECT max(abs(measured - expected)) FROM samples WHERE parameter = ? AND silent = 0 AND "
+                    "t_capture_s BETWEEN 125 AND 145", (p,)).fetchone()[0]
+assert worst < 60, worst
+paused = rep.execute("SELECT count(*) FROM samples WHERE parameter = ? AND reasons & 128", (p,)).fetchone()[0]
+assert paused > 50, paused
+print("stimulus record ok: gap", round(gap), "m, replayed residual <", round(worst, 1), "m,", paused, "paused")
+PY
 echo "demo_closed_loop_test: passed"
