@@ -17,7 +17,8 @@ void print_overview() {
         for (std::size_t pad = command.name.size(); pad < 12; ++pad) std::cout << ' ';
         std::cout << command.summary << '\n';
     }
-    std::cout << "  help        this list; `hilgate help <command>` shows a command's manual\n";
+    std::cout << "  help        this list; `hilgate help <command>` shows a command's manual\n"
+                 "\ntopics: `hilgate help stimulus` ([[stimulus]] keys and device profiles)\n";
 }
 
 }  // namespace
@@ -36,7 +37,11 @@ int main(int argc, char** argv) {
         }
         const Command* command = find_command(argv[2]);
         if (!command) {
-            std::cerr << "hilgate: no command '" << argv[2] << "' (see `hilgate help`)\n";
+            if (const auto topic = help_topic(argv[2])) {
+                std::cout << *topic;
+                return 0;
+            }
+            std::cerr << "hilgate: no command or topic '" << argv[2] << "' (see `hilgate help`)\n";
             return 2;
         }
         std::cout << command->manual();

@@ -1,6 +1,7 @@
 #pragma once
 // The CLI is a table of commands; each command parses its own arguments and returns its exit code.
 // Exit codes: 0 success, 1 the job ran but its verdict failed (e.g. demo summary), 2 bad input or configuration.
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -20,6 +21,8 @@ struct Command {
 };
 
 std::span<const Command> commands();
+// `hilgate help <topic>` for references that are no command's manual ("stimulus").
+std::optional<std::string> help_topic(std::string_view name);
 const Command* find_command(std::string_view name);
 
 // Bad input on the command line or in a file: main prints one line "hilgate: <what>" and exits 2.

@@ -18,8 +18,7 @@ std::string_view truth_unit(std::string_view name) {
 
 StimulusQuantityConfig parse_quantity(const StimulusConfig& s, const std::string& name, const toml::table& t,
                                       const std::vector<ParameterConfig>& parameters) {
-    check_keys(t, {"setpoint", "rate", "tolerance", "dwell_s", "max_wait_s", "truth", "feeds"},
-               "a [stimulus.quantity.NAME] table");
+    check_keys(t, kStimulusQuantityKeys, "a [stimulus.quantity.NAME] table");
     const auto* q = s.profile.find(name);
     if (!q) {
         std::string known;
@@ -64,9 +63,7 @@ StimulusQuantityConfig parse_quantity(const StimulusConfig& s, const std::string
 }
 
 StimulusConfig parse_one(const toml::table& t, const std::vector<ParameterConfig>& parameters) {
-    check_keys(t, {"name", "profile", "tcp", "serial", "baud", "frame", "rate_hz", "reconnect_max_s", "verify",
-                   "quantity"},
-               "a [[stimulus]] entry");
+    check_keys(t, kStimulusKeys, "a [[stimulus]] entry");
     StimulusConfig s;
     s.file = source_file(t);
     s.line = source_line(t);

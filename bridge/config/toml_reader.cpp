@@ -16,6 +16,10 @@ void fail_at(const toml::node& node, const std::string& message) {
 }
 
 void check_keys(const toml::table& table, std::initializer_list<std::string_view> allowed, std::string_view what) {
+    check_keys(table, std::span<const std::string_view>(allowed.begin(), allowed.size()), what);
+}
+
+void check_keys(const toml::table& table, std::span<const std::string_view> allowed, std::string_view what) {
     for (const auto& [key, node] : table) {
         bool known = false;
         for (auto a : allowed) known |= key.str() == a;

@@ -2,6 +2,7 @@
 // Reading TOML into plain structs with `file:line` errors: every lookup names the node it failed on.
 #include <initializer_list>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <toml++/toml.h>
@@ -16,6 +17,7 @@ int source_line(const toml::node& node);
 
 // Every key of `table` must be one of `allowed`; `what` names the table in the message ("a [[bus]] entry").
 void check_keys(const toml::table& table, std::initializer_list<std::string_view> allowed, std::string_view what);
+void check_keys(const toml::table& table, std::span<const std::string_view> allowed, std::string_view what);
 
 template <class T>
 std::optional<T> get(const toml::table& table, std::string_view key) {

@@ -74,10 +74,7 @@ void check_template(const toml::table& t, std::string_view key, const std::strin
 }
 
 ProfileQuantity parse_quantity(const toml::table& t) {
-    config::check_keys(t,
-                       {"name", "truth", "unit", "rate_unit", "set", "set_query", "rate", "rate_query", "measure",
-                        "measure_flag", "min", "max", "max_rate", "settled_mask", "tolerance", "resolution"},
-                       "a profile [[quantity]]");
+    config::check_keys(t, kProfileQuantityKeys, "a profile [[quantity]]");
     ProfileQuantity q;
     q.name = require<std::string>(t, "name", "a profile [[quantity]]");
     q.truth = require<std::string>(t, "truth", "a profile [[quantity]]");
@@ -110,11 +107,7 @@ ProfileQuantity parse_quantity(const toml::table& t) {
 }
 
 Profile parse_table(const toml::table& t, const std::string& file) {
-    config::check_keys(t,
-                       {"name", "description", "terminator", "default_port", "timeout_ms", "echo_header",
-                        "identify", "init", "control", "measure", "hold", "error_query", "status_query", "safe",
-                        "safe_query", "safe_reply", "quantity"},
-                       "a stimulus profile");
+    config::check_keys(t, kProfileKeys, "a stimulus profile");
     Profile p;
     p.file = file;
     p.name = require<std::string>(t, "name", "a stimulus profile");

@@ -57,6 +57,15 @@ struct Profile {
     const ProfileQuantity* find(std::string_view quantity) const;
 };
 
+// Every key a profile may have (`hilgate help stimulus` documents each; a test keeps the two together).
+inline constexpr std::string_view kProfileKeys[] = {
+    "name",    "description", "terminator",   "default_port", "timeout_ms", "echo_header",
+    "identify", "init",       "control",      "measure",      "hold",       "error_query",
+    "status_query", "safe",   "safe_query",   "safe_reply",   "quantity"};
+inline constexpr std::string_view kProfileQuantityKeys[] = {
+    "name",    "truth",   "unit",         "rate_unit", "set",       "set_query", "rate",      "rate_query",
+    "measure", "measure_flag", "min",     "max",       "max_rate",  "settled_mask", "tolerance", "resolution"};
+
 // Parses a profile; errors are config::ConfigError at the file's line.
 Profile parse_profile(std::string_view text, const std::string& file);
 // A shipped profile by name, or a file path (anything with a '/' or ending in .toml).

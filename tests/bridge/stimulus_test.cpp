@@ -4,8 +4,11 @@
 
 #include <cmath>
 #include <deque>
+#include <set>
+#include <sstream>
 
 #include "bridge/config/config_error.hpp"
+#include "bridge/config/stimulus_config.hpp"
 #include "bridge/stimulus/instrument.hpp"
 #include "bridge/stimulus/profile.hpp"
 #include "bridge/stimulus/session.hpp"
@@ -195,4 +198,32 @@ TEST_CASE("bench truth keeps air data consistent: pressure altitude, static pres
     models::BenchQuantity q{};
     CHECK(models::parse_bench_quantity("static_pressure_pa", q));
     CHECK_FALSE(models::parse_bench_quantity("latitude_deg", q));
+}
+
+namespace hilgate::cli {
+std::optional<std::string> help_topic(std::string_view name);
+}
+
+TEST_CASE("hilgate help stimulus documents every key the parsers accept") {
+    const auto text = cli::help_topic("stimulus");
+    REQUIRE(text);
+    // The keys a reference line documents: its first column, "name" or "a, b, c", before two spaces.
+    std::set<std::string> documented;
+    std::istringstream lines(*text);
+    for (std::string line; std::getline(lines, line);) {
+        const auto start = line.find_first_not_of(' ');
+        if (start == std::string::npos || start == 0) continue;
+        std::string column = line.substr(start, line.find("  ", start) - start);
+        for (std::size_t at = 0; at != std::string::npos;) {
+            const auto comma = column.find(", ", at);
+            documented.insert(column.substr(at, comma == std::string::npos ? comma : comma - at));
+            at = comma == std::string::npos ? comma : comma + 2;
+        }
+    }
+    const auto has = [&](std::string_view k) { return documented.count(std::string(k)) == 1; };
+    for (auto k : config::kStimulusKeys) CHECK_MESSAGE(has(k), k);
+    for (auto k : config::kStimulusQuantityKeys) CHECK_MESSAGE(has(k), k);
+    for (auto k : kProfileKeys) CHECK_MESSAGE(has(k), k);
+    for (auto k : kProfileQuantityKeys) CHECK_MESSAGE(has(k), k);
+    CHECK_FALSE(cli::help_topic("no-such-topic"));
 }
