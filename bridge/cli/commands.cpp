@@ -37,6 +37,8 @@ int run_export(int argc, char** argv);
 std::string export_manual();
 int run_replay(int argc, char** argv);
 std::string replay_manual();
+int run_identify(int argc, char** argv);
+std::string identify_manual();
 
 namespace {
 const std::array kCommands{
@@ -45,25 +47,31 @@ const std::array kCommands{
     Command{"check", "validate a configuration without opening devices", check_manual, run_check},
     Command{"ctl", "control a running bench: status, list, inject and clear faults", ctl_manual, run_ctl},
     Command{"a429", "encode and decode ARINC-429 words through the label database", a429_manual, run_a429},
-    Command{"emulate", "run an emulated sensor / converter on a real or virtual bus", emulate_manual, run_emulate},
+    Command{"emulate", "run an emulated sensor / converter on a real or virtual bus", emulate_manual,
+            run_emulate},
     Command{"gpio", "GPIO discretes: list chips and lines, get, set, watch edges", gpio_manual, run_gpio},
     Command{"monitor", "live table of a bus: rates, values, error counters", monitor_manual, run_monitor},
-    Command{"modbus", "poll Modbus devices (RTU/TCP) with the gateway's client: values, counters, jitter", modbus_manual,
-            run_modbus},
+    Command{"modbus", "poll Modbus devices (RTU/TCP) with the gateway's client: values, counters, jitter",
+            modbus_manual, run_modbus},
     Command{"ports", "list serial ports with their USB VID:PID and serial number", ports_manual, run_ports},
     Command{"simulate", "run the truth and the sensor models offline into a CSV", simulate_manual,
             run_simulate},
     Command{"gnss", "solve a GNSS epoch: pseudoranges -> position, clock, velocity, DOPs", gnss_manual,
             run_gnss},
     Command{"report", "HTML report and JSON summary of a recorded run (RUN.db)", report_manual, run_report},
-    Command{"export", "a recorded run (RUN.db) as CSV tables, ARINC-429 word text or a candump log", export_manual,
-            run_export},
+    Command{"export", "a recorded run (RUN.db) as CSV tables, ARINC-429 word text or a candump log",
+            export_manual, run_export},
     Command{"replay", "re-validate a recorded run against the models, or play a candump log onto CAN buses",
             replay_manual, run_replay},
+    Command{"identify",
+            "what a sensor is: dynamics, errors, Allan deviation, graded against its model and the seed",
+            identify_manual, run_identify},
 };
 }  // namespace
 
-std::span<const Command> commands() { return kCommands; }
+std::span<const Command> commands() {
+    return kCommands;
+}
 
 const Command* find_command(std::string_view name) {
     for (const auto& command : kCommands)

@@ -1,0 +1,17 @@
+#pragma once
+// The HTML report of `hilgate identify --report`: per output the Allan plot (log-log, interval band, fitted
+// slope lines and their read-off points), the step response measured vs identified vs configured, the slow
+// error's autocorrelation and the grades. Pure: strings out.
+#include <string>
+#include <vector>
+
+#include "bridge/identify/identify.hpp"
+#include "bridge/identify/quantities.hpp"
+
+namespace hilgate::identify {
+
+std::string html_report(const std::string& input, const std::vector<OutputReport>& reports);
+// The section for one output (also what a run report embeds).
+std::string html_section(const OutputReport& r);
+
+}  // namespace hilgate::identify
