@@ -517,6 +517,10 @@ Options parse_options(int argc, char** argv) {
             o.load.modbus_devices = std::stoi(value());
         else if (a == "--modbus-hz")
             o.load.modbus_hz = std::stod(value());
+        else if (a == "--stimuli")
+            o.load.stimulus_devices = std::stoi(value());
+        else if (a == "--stimulus-hz")
+            o.load.stimulus_hz = std::stod(value());
         else if (a == "--no-load")
             o.load.can_buses = 0, o.load.modbus_devices = 0;
         else
@@ -525,7 +529,7 @@ Options parse_options(int argc, char** argv) {
     if (o.hilgate.empty() && !o.baseline) throw std::runtime_error("--hilgate PATH is required");
     if (o.warmup_s < 1)
         throw std::runtime_error("--warmup is at least 1 s (the load's counters are read before the window)");
-    if (o.baseline) o.records = {false}, o.load.can_buses = 0, o.load.modbus_devices = 0;
+    if (o.baseline) o.records = {false}, o.load.can_buses = 0, o.load.modbus_devices = 0, o.load.stimulus_devices = 0;
     return o;
 }
 

@@ -98,6 +98,12 @@ std::string load_config(const LoadPlan& plan) {
               << "publish = { bus = \"" << can_sut_bus(k) << "\", id = " << kFirstCanId + j
               << ", type = \"FLOAT\", unit = \"" << m.unit << "\" }\n\n";
         }
+    // Stimulus devices load the bridge with their workers and readbacks; their readbacks are not the truth
+    // here (the measured channels' references stay the profile's).
+    for (int d = 0; d < plan.stimulus_devices; ++d)
+        c << "[[stimulus]]\nname = \"stim" << d << "\"\nprofile = \"druck-adts405\"\ntcp = \"127.0.0.1:"
+          << plan.stimulus_ports.at(static_cast<std::size_t>(d)) << "\"\nrate_hz = " << plan.stimulus_hz
+          << "\n[stimulus" << ".quantity.altitude]\ntruth = false\n[stimulus.quantity.cas]\ntruth = false\n\n";
     if (plan.modbus_devices == 0) return c.str();
     if (plan.modbus_ports.size() != static_cast<std::size_t>(plan.modbus_devices) + 1)
         throw std::runtime_error("the Modbus peers' ports are not known");
@@ -172,6 +178,25 @@ Peers start_modbus_peers(const std::string& hilgate, LoadPlan& plan, const std::
         plan.modbus_ports.push_back(wait_listening(pid, err));
     }
     if (plan.modbus_devices > 0) plan.modbus_ports.push_back(free_tcp_port());
+    plan.stimulus_ports.clear();
+    for (int d = 0; d < plan.stimulus_devices; ++d) {
+        const int port = free_tcp_port();
+        const pid_t pid = fork();
+        if (pid == 0) {
+            const std::string err = dir + "/stim" + std::to_string(d) + ".err";
+            const int fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+            dup2(fd, 1);
+            dup2(fd, 2);
+            const sched_param normal{0};
+            sched_setscheduler(0, SCHED_OTHER, &normal);
+            const std::string endpoint = "127.0.0.1:" + std::to_string(port);
+            execl(hilgate.c_str(), hilgate.c_str(), "emulate", "testset", "--tcp", endpoint.c_str(), "--quiet",
+                  static_cast<char*>(nullptr));
+            _exit(127);
+        }
+        peers.pids.push_back(pid);
+        plan.stimulus_ports.push_back(port);
+    }
     return peers;
 }
 

@@ -23,6 +23,9 @@ struct LoadPlan {
     int modbus_devices = 4;         // external peers (`hilgate emulate modbus`), one TCP server each
     double modbus_hz = 100;         // poll rate per device (3 f32 registers, one block read)
     std::vector<int> modbus_ports;  // the peers' ports, then the bridge's own Modbus server (republish)
+    int stimulus_devices = 0;       // [[stimulus]] test sets (`hilgate emulate testset` peers), verified writes
+    double stimulus_hz = 50;        // set-point cycles per second per device (altitude and CAS each)
+    std::vector<int> stimulus_ports;
 
     int can_parameters_per_bus() const;
     double can_rate_planned() const { return can_parameters_per_bus() * model_rate_hz; }
@@ -32,7 +35,8 @@ struct LoadPlan {
 // model output (the load's values are not what is measured) and republished.
 std::string load_config(const LoadPlan& plan);
 
-// Peers: one `hilgate emulate modbus` process per device, started before hilgate and stopped after it.
+// Peers: one `hilgate emulate modbus` process per Modbus device and one `hilgate emulate testset` per stimulus
+// device, started before hilgate and stopped after it.
 struct Peers {
     std::vector<pid_t> pids;
     std::string dir;
