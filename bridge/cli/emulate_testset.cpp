@@ -2,18 +2,12 @@
 // shipped profile's command set, on a raw TCP socket or a virtual serial bus, so the closed loop runs without
 // hardware. The instrument itself is bridge/stimulus/instrument; this is its thin shell.
 #include <CLI/CLI.hpp>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <unistd.h>
-#include <arpa/inet.h>
 #include <atomic>
 #include <csignal>
-#include <cstring>
 #include <iostream>
 
 #include "bridge/cli/command.hpp"
-#include "bridge/stimulus/instrument.hpp"
+#include "bridge/stimulus/instrument_server.hpp"
 #include "drivers/serial/virtual_bus.hpp"
 
 namespace hilgate::cli {
@@ -24,62 +18,6 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
-
-double now_s() {
-    timespec ts{};
-    ::clock_gettime(CLOCK_MONOTONIC, &ts);
-    return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
-}
-
-// Lines in (CR, LF or CRLF), replies out with the profile's terminator, on one fd.
-class Conversation {
-  public:
-    Conversation(stimulus::Instrument& instrument, double speed, double start, bool quiet)
-        : instrument_(&instrument), speed_(speed), start_(start), quiet_(quiet) {}
-    // Bytes received; false when the reply could not be written (the peer went away).
-    bool on_bytes(int fd, std::string_view bytes) {
-        pending_ += bytes;
-        std::size_t end;
-        while ((end = pending_.find_first_of("\r\n")) != std::string::npos) {
-            const std::string line = pending_.substr(0, end);
-            pending_.erase(0, end + 1);
-            if (line.empty()) continue;
-            ++lines_;
-            const auto reply = instrument_->handle(line, (now_s() - start_) * speed_);
-            if (!quiet_) std::cerr << "<< " << line << (reply ? "\n>> " + *reply : "") << '\n';
-            if (!reply) continue;
-            const std::string out = *reply + std::string(stimulus::terminator_text(instrument_->profile().terminator));
-            if (::write(fd, out.data(), out.size()) != static_cast<ssize_t>(out.size())) return false;
-        }
-        if (pending_.size() > 65536) pending_.clear();  // junk without a terminator: drop it
-        return true;
-    }
-    void step() { instrument_->step((now_s() - start_) * speed_); }
-    std::uint64_t lines() const { return lines_; }
-
-  private:
-    stimulus::Instrument* instrument_;
-    double speed_, start_;
-    bool quiet_;
-    std::string pending_;
-    std::uint64_t lines_ = 0;
-};
-
-int listen_tcp(const std::string& endpoint) {
-    const auto colon = endpoint.rfind(':');
-    if (colon == std::string::npos) throw UsageError("--tcp is HOST:PORT");
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(static_cast<std::uint16_t>(std::stoi(endpoint.substr(colon + 1))));
-    if (::inet_pton(AF_INET, endpoint.substr(0, colon).c_str(), &addr.sin_addr) != 1)
-        throw UsageError("--tcp: '" + endpoint.substr(0, colon) + "' is not an IPv4 address");
-    const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    const int one = 1;
-    ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-    if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 || ::listen(fd, 4) != 0)
-        throw UsageError("--tcp " + endpoint + ": " + std::strerror(errno));
-    return fd;
-}
 
 }  // namespace
 
@@ -112,45 +50,26 @@ int run_emulate_testset(int argc, char** argv) {
     ::sigaction(SIGINT, &sa, nullptr);
     ::sigaction(SIGTERM, &sa, nullptr);
     std::signal(SIGPIPE, SIG_IGN);
-    const double start = now_s();
-    Conversation conversation(instrument, speed, start, quiet);
+    stimulus::InstrumentServer server(instrument, speed, [quiet](std::string_view line, const auto& reply) {
+        if (!quiet) std::cerr << "<< " << line << (reply ? "\n>> " + *reply : "") << '\n';
+    });
     std::unique_ptr<serial::VirtualSerialBus> bus;
-    int listen_fd = -1, client = -1;
     if (!pty.empty()) {
         auto created = serial::VirtualSerialBus::create(pty);
         if (!created) throw UsageError(created.error().message);
         bus = std::move(*created);
-        client = bus->fd();
+        server.serve_tty(bus->fd());
     } else {
-        listen_fd = listen_tcp(tcp);
+        try {
+            tcp = tcp.substr(0, tcp.rfind(':') + 1) + std::to_string(server.listen_tcp(tcp));
+        } catch (const std::runtime_error& e) {
+            throw UsageError(std::string("--tcp ") + e.what());
+        }
     }
     std::cerr << "hilgate: emulated " << instrument.profile().name << " on " << (pty.empty() ? "tcp " + tcp : pty)
-              << (s.fault_at_s >= 0 ? " (fault from t = " + std::to_string(s.fault_at_s) + " s)" : "") << '\n';
-    while (!g_stop && (duration_s <= 0 || (now_s() - start) * speed < duration_s)) {
-        pollfd fds[2] = {{client, POLLIN, 0}, {listen_fd, POLLIN, 0}};
-        const int n = ::poll(fds, 2, 10);
-        conversation.step();
-        if (n <= 0) continue;
-        if (fds[1].revents & POLLIN) {
-            const int accepted = ::accept4(listen_fd, nullptr, nullptr, SOCK_CLOEXEC);
-            if (client >= 0 && accepted >= 0) ::close(client);  // the newest client wins (a reconnect)
-            if (accepted >= 0) client = accepted;
-        }
-        if (client >= 0 && (fds[0].revents & (POLLIN | POLLHUP | POLLERR))) {
-            char buffer[1024];
-            const ssize_t got = ::read(client, buffer, sizeof buffer);
-            const bool gone = got == 0 || (got < 0 && errno != EAGAIN && errno != EINTR);
-            if (got > 0 && conversation.on_bytes(client, std::string_view(buffer, static_cast<std::size_t>(got))))
-                continue;
-            if ((gone || got > 0) && !bus) {
-                ::close(client);
-                client = -1;
-            }
-        }
-    }
-    if (client >= 0 && !bus) ::close(client);
-    if (listen_fd >= 0) ::close(listen_fd);
-    std::cerr << "hilgate: emulated " << instrument.profile().name << ": " << conversation.lines() << " lines\n";
+              << (s.fault_at_s >= 0 ? " (fault from t = " + std::to_string(s.fault_at_s) + " s)" : "") << std::endl;
+    server.run(g_stop, duration_s);
+    std::cerr << "hilgate: emulated " << instrument.profile().name << ": " << server.lines() << " lines\n";
     return 0;
 }
 

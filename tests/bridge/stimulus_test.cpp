@@ -9,7 +9,9 @@
 
 #include "bridge/config/config_error.hpp"
 #include "bridge/config/stimulus_config.hpp"
+#include "bridge/engine/engine.hpp"
 #include "bridge/stimulus/instrument.hpp"
+#include "bridge/stimulus/instrument_server.hpp"
 #include "bridge/stimulus/profile.hpp"
 #include "bridge/stimulus/session.hpp"
 #include "bridge/stimulus/settle.hpp"
@@ -226,4 +228,43 @@ TEST_CASE("hilgate help stimulus documents every key the parsers accept") {
     for (auto k : kProfileKeys) CHECK_MESSAGE(has(k), k);
     for (auto k : kProfileQuantityKeys) CHECK_MESSAGE(has(k), k);
     CHECK_FALSE(cli::help_topic("no-such-topic"));
+}
+
+namespace {
+// Throws on the first stimulus readback: an error after start-up, from inside the run.
+struct FailingObserver final : engine::RunObserver {
+    void on_sample(const engine::SampleRecord&) override {}
+    void on_health(const engine::HealthEvent&) override {}
+    void on_fault(std::string_view, std::string_view, bool, double) override {}
+    void on_stimulus(const engine::StimulusRecord& r) override {
+        if (r.kind == engine::StimulusRecord::Kind::readback) throw std::runtime_error("disk on fire");
+    }
+};
+}  // namespace
+
+TEST_CASE("an error after start-up still sends the safe state before the engine is gone") {
+    const BackgroundInstrument adts("druck-adts405");
+    const std::string text = "[bench]\nduration_s = 30\n[[stimulus]]\nname = \"adts\"\nprofile = \"druck-adts405\"\n"
+                             "tcp = \"127.0.0.1:" + std::to_string(adts.port()) +
+                             "\"\nrate_hz = 20\n[stimulus.quantity.altitude]\n";
+    const auto config = config::parse_bridge_config(toml::parse(text), "t.toml");
+    FailingObserver failing;
+    bool thrown = false;
+    {
+        engine::RunOptions options;
+        options.live_status = false;
+        engine::Engine e(config, options);
+        e.add_observer(&failing);
+        try {
+            e.run();
+        } catch (const std::runtime_error& err) {
+            thrown = std::string(err.what()) == "disk on fire";
+        }
+    }  // the engine is destroyed here, as `hilgate run` unwinds
+    CHECK(thrown);
+    const auto lines = adts.lines();
+    REQUIRE_FALSE(lines.empty());
+    CHECK(std::any_of(lines.begin(), lines.end(), [](const auto& l) { return l.starts_with("SOUR:PRES ALT,"); }));
+    CHECK(lines.back() == "SOUR:GTGR?");
+    CHECK(std::find(lines.begin(), lines.end(), "SOUR:GTGR") != lines.end());
 }
