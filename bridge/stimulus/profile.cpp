@@ -1,5 +1,6 @@
 #include "bridge/stimulus/profile.hpp"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -217,8 +218,30 @@ std::optional<double> number(std::string_view field) {
 
 }  // namespace
 
-std::optional<Reply> parse_reply(std::string_view reply, bool echo_header) {
+// The reply without the echo of `query`; empty when it does not start with one.
+std::optional<std::string_view> without_echo(std::string_view reply, std::string_view query) {
+    const auto strip = [](std::string_view s) {
+        while (!s.empty() && (s.front() == ':' || s.front() == ' ')) s.remove_prefix(1);
+        return s;
+    };
+    reply = strip(reply);
+    query = strip(query);
+    std::size_t r = 0;
+    for (char q : query) {
+        if (q == '?') continue;
+        if (r >= reply.size() || std::toupper(static_cast<unsigned char>(reply[r])) != std::toupper(static_cast<unsigned char>(q)))
+            return std::nullopt;
+        ++r;
+    }
+    reply.remove_prefix(r);
+    while (!reply.empty() && (reply.front() == ',' || reply.front() == ' ')) reply.remove_prefix(1);
+    return reply;
+}
+
+std::optional<Reply> parse_reply(std::string_view reply, bool echo_header, std::string_view query) {
     reply = trim(reply);
+    if (echo_header && !query.empty())
+        if (const auto rest = without_echo(reply, query)) reply = *rest;
     if (echo_header && !reply.empty() && !number(reply.substr(0, reply.find_first_of(" ,")))) {
         const auto space = reply.find(' ');
         if (space != std::string_view::npos) reply = reply.substr(space + 1);

@@ -81,7 +81,8 @@ struct Reply {
     double value = 0;
     std::optional<double> flag;
 };
-std::optional<Reply> parse_reply(std::string_view reply, bool echo_header);
+// `query`: what was asked; an echo of it (without '?', any case) is taken off first ("R:P 1,12.5" to ":R:P 1").
+std::optional<Reply> parse_reply(std::string_view reply, bool echo_header, std::string_view query = {});
 // A SCPI error-queue reply: 0 = no error; the code otherwise (empty: not an error reply at all).
 std::optional<int> parse_error_code(std::string_view reply);
 

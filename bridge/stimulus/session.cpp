@@ -75,7 +75,7 @@ Result<std::string> Session::query(std::string_view command) {
 Result<double> Session::query_number(std::string_view command) {
     auto reply = query(command);
     if (!reply) return tl::unexpected(reply.error());
-    const auto r = parse_reply(*reply, profile_->echo_header);
+    const auto r = parse_reply(*reply, profile_->echo_header, command);
     if (!r) return tl::unexpected(Error{ErrorKind::garbage, std::string(command) + " answered '" + *reply + "'"});
     return r->value;
 }
@@ -148,7 +148,7 @@ Result<Measured> Session::measure(std::size_t quantity) {
     const auto& q = profile_->quantities.at(quantity);
     auto reply = query(q.measure);
     if (!reply) return tl::unexpected(reply.error());
-    const auto r = parse_reply(*reply, profile_->echo_header);
+    const auto r = parse_reply(*reply, profile_->echo_header, q.measure);
     if (!r || (q.measure_flag && !r->flag))
         return tl::unexpected(Error{ErrorKind::garbage, q.measure + " answered '" + *reply + "'"});
     Measured m{r->value, std::nullopt};
@@ -170,9 +170,9 @@ Result<bool> Session::safe() {
     if (profile_->safe_query.empty()) return false;
     auto reply = query(profile_->safe_query);
     if (!reply) return tl::unexpected(reply.error());
-    return parse_reply(*reply, profile_->echo_header).has_value() &&
-           parse_reply(*reply, profile_->echo_header)->value ==
-               parse_reply(profile_->safe_reply, false).value_or(Reply{1, {}}).value;
+    const auto got = parse_reply(*reply, profile_->echo_header, profile_->safe_query);
+    const auto want = parse_reply(profile_->safe_reply, false);
+    return got && want && got->value == want->value;
 }
 
 }  // namespace hilgate::stimulus

@@ -102,6 +102,8 @@ TEST_CASE("replies: plain numbers, echoed headers, in-limits flags, garbage and 
     REQUIRE(inl);
     CHECK(inl->value == 1013.25);
     CHECK(inl->flag == 1.0);
+    CHECK(parse_reply(":R:P 1,12.5", true, ":R:P 1")->value == 12.5);  // the axis is part of the echo
+    CHECK(parse_reply("meas:pres alt,99", true, "MEAS:PRES? ALT")->value == 99);
     CHECK_FALSE(parse_reply("#@!garbage", false));
     CHECK_FALSE(parse_reply("12.5 ft", false));
     CHECK_FALSE(parse_reply("", false));
@@ -267,4 +269,26 @@ TEST_CASE("an error after start-up still sends the safe state before the engine 
     CHECK(std::any_of(lines.begin(), lines.end(), [](const auto& l) { return l.starts_with("SOUR:PRES ALT,"); }));
     CHECK(lines.back() == "SOUR:GTGR?");
     CHECK(std::find(lines.begin(), lines.end(), "SOUR:GTGR") != lines.end());
+}
+
+TEST_CASE("the two-letter test set (CR) and the rate table (echoed prefix) run through the same session") {
+    for (const char* name : {"laversab-6300", "acutrol-rate-table"}) {
+        CAPTURE(name);
+        Instrument device(load_profile(name), InstrumentSettings{});
+        InstrumentLink link(device);
+        Session session(device.profile(), link);
+        REQUIRE(session.start({0.0, 0.0}));
+        CHECK(device.controlling());
+        REQUIRE(session.command(0, 120.0));
+        CHECK(device.target(0) == 120.0);
+        link.t_s = 600;
+        const auto m = session.measure(0);
+        REQUIRE(m);
+        CHECK(m->value == doctest::Approx(120.0).epsilon(0.01));
+        REQUIRE(session.safe());
+        CHECK(device.target(0) == 0.0);
+    }
+    const Profile laversab = load_profile("laversab-6300");
+    CHECK(laversab.terminator == Terminator::cr);
+    CHECK(laversab.find("altitude")->set == "ST={value}");
 }
