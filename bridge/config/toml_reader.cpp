@@ -30,6 +30,20 @@ void check_keys(const toml::table& table, std::span<const std::string_view> allo
     }
 }
 
+std::vector<std::string> get_strings(const toml::table& table, std::string_view key, std::string_view what) {
+    std::vector<std::string> out;
+    const toml::node* node = table.get(key);
+    if (!node) return out;
+    const toml::array* array = node->as_array();
+    if (!array) fail_at(*node, "'" + std::string(key) + "' must be a list of " + std::string(what));
+    for (const auto& element : *array) {
+        auto text = element.value_exact<std::string>();
+        if (!text) fail_at(element, "'" + std::string(key) + "' must hold strings");
+        out.push_back(*text);
+    }
+    return out;
+}
+
 namespace {
 
 void merge(toml::table& into, toml::table&& from) {

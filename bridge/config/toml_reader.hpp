@@ -6,6 +6,7 @@
 #include <string>
 #include <string_view>
 #include <toml++/toml.h>
+#include <vector>
 
 #include "bridge/config/config_error.hpp"
 
@@ -30,6 +31,9 @@ std::optional<T> get(const toml::table& table, std::string_view key) {
     if (!value) fail_at(*node, "'" + std::string(key) + "' has the wrong type");
     return value;
 }
+
+// The list of strings at `key` (empty when absent); `what` names its items in the error ("fault names").
+std::vector<std::string> get_strings(const toml::table& table, std::string_view key, std::string_view what);
 
 template <class T>
 T require(const toml::table& table, std::string_view key, std::string_view what) {

@@ -6,17 +6,12 @@
 #include <ctime>
 #include <stdexcept>
 
+#include "bridge/engine/event_loop.hpp"
 #include "bridge/config/config_error.hpp"
 
 namespace hilgate::engine {
 
 namespace {
-std::int64_t mono_ns() {
-    timespec ts{};
-    ::clock_gettime(CLOCK_MONOTONIC, &ts);
-    return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
 std::size_t truth_index(const std::string& name) {
     const auto q = models::truth_quantities();
     for (std::size_t i = 0; i < q.size(); ++i)
@@ -98,7 +93,7 @@ void Stimuli::on_readable() {
     std::uint64_t count;
     [[maybe_unused]] auto n = ::read(fd_, &count, sizeof count);
     const double now = clock_();
-    const std::int64_t now_ns = mono_ns();
+    const std::int64_t now_ns = engine::monotonic_ns();
     bool changed = false;
     for (std::size_t di = 0; di < devices_.size(); ++di) {
         auto& d = devices_[di];

@@ -42,17 +42,7 @@ std::chrono::nanoseconds read_duration(const toml::table& t, std::string_view ke
 }
 
 std::vector<std::string> read_names(const toml::table& t, std::string_view key) {
-    std::vector<std::string> names;
-    const toml::node* node = t.get(key);
-    if (!node) return names;
-    const toml::array* array = node->as_array();
-    if (!array) fail_at(*node, "'" + std::string(key) + "' must be a list of fault names");
-    for (const auto& element : *array) {
-        auto name = element.value_exact<std::string>();
-        if (!name) fail_at(element, "'" + std::string(key) + "' must hold strings");
-        names.push_back(*name);
-    }
-    return names;
+    return config::get_strings(t, key, "fault names");
 }
 
 std::vector<TriggerSpec> read_triggers(const toml::table& t) {

@@ -13,11 +13,7 @@
 namespace hilgate::stimulus {
 
 namespace {
-double mono_s() {
-    timespec ts{};
-    ::clock_gettime(CLOCK_MONOTONIC, &ts);
-    return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
-}
+double mono_s() { return static_cast<double>(engine::monotonic_ns()) * 1e-9; }
 }  // namespace
 
 InstrumentServer::InstrumentServer(Instrument& instrument, double speed, LineObserver observer)

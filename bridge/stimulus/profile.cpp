@@ -49,20 +49,6 @@ const ProfileQuantity* Profile::find(std::string_view quantity) const {
 
 namespace {
 
-std::vector<std::string> strings(const toml::table& t, std::string_view key) {
-    std::vector<std::string> out;
-    const toml::node* node = t.get(key);
-    if (!node) return out;
-    const toml::array* a = node->as_array();
-    if (!a) fail_at(*node, "'" + std::string(key) + "' is a list of strings");
-    for (const auto& e : *a) {
-        auto s = e.value<std::string>();
-        if (!s) fail_at(e, "'" + std::string(key) + "' is a list of strings");
-        out.push_back(*s);
-    }
-    return out;
-}
-
 units::Conversion unit_at(const toml::table& t, std::string_view key, const std::string& unit) {
     auto c = units::to_si(unit);
     if (!c) fail_at(*t.get(key), "unknown unit '" + unit + "' (ft, kt, ft/min, kt/min, mbar, hPa, deg, ...)");
@@ -124,13 +110,13 @@ Profile parse_table(const toml::table& t, const std::string& file) {
     if (p.timeout_ms < 1 || p.timeout_ms > 60000) fail_at(*t.get("timeout_ms"), "timeout_ms is 1..60000");
     p.echo_header = get<bool>(t, "echo_header").value_or(false);
     p.identify = get<std::string>(t, "identify").value_or("");
-    p.init = strings(t, "init");
+    p.init = config::get_strings(t, "init", "commands");
     p.control = require<std::string>(t, "control", "a stimulus profile");
     p.measure = get<std::string>(t, "measure").value_or("");
     p.hold = get<std::string>(t, "hold").value_or("");
     p.error_query = get<std::string>(t, "error_query").value_or("");
     p.status_query = get<std::string>(t, "status_query").value_or("");
-    p.safe = strings(t, "safe");
+    p.safe = config::get_strings(t, "safe", "commands");
     if (p.safe.empty()) fail_at(t, "a stimulus profile needs its safe-state sequence: safe = [\"...\"]");
     p.safe_query = get<std::string>(t, "safe_query").value_or("");
     p.safe_reply = get<std::string>(t, "safe_reply").value_or("");

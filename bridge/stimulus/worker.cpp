@@ -8,6 +8,7 @@
 #include <iostream>
 #include <limits>
 
+#include "bridge/engine/event_loop.hpp"
 #include "drivers/net/tcp_stream.hpp"
 #include "drivers/sched/placement.hpp"
 #include "drivers/serial/open.hpp"
@@ -43,13 +44,7 @@ std::vector<NamedCount> named_counters(const WorkerCounters& c) {
 
 namespace {
 
-std::int64_t mono_ns() {
-    timespec ts{};
-    ::clock_gettime(CLOCK_MONOTONIC, &ts);
-    return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
-double mono_s() { return static_cast<double>(mono_ns()) * 1e-9; }
+double mono_s() { return static_cast<double>(engine::monotonic_ns()) * 1e-9; }
 
 void copy_text(std::array<char, 104>& to, std::string_view text) {
     const std::size_t n = std::min(text.size(), to.size() - 1);
@@ -114,7 +109,7 @@ void StimulusWorker::log(TrafficKind kind, std::string_view text) {
     StimulusEvent e;
     e.kind = StimulusEvent::Kind::traffic;
     e.traffic = kind;
-    e.mono_ns = mono_ns();
+    e.mono_ns = engine::monotonic_ns();
     copy_text(e.text, text);
     push(e);
 }
@@ -124,7 +119,7 @@ void StimulusWorker::set_state(DeviceState s, std::string_view why) {
     StimulusEvent e;
     e.kind = StimulusEvent::Kind::state;
     e.state = s;
-    e.mono_ns = mono_ns();
+    e.mono_ns = engine::monotonic_ns();
     copy_text(e.text, why);
     push(e);
     const std::uint64_t one = 1;
@@ -234,7 +229,7 @@ bool StimulusWorker::cycle(Session& session) {
         StimulusEvent e;
         e.kind = StimulusEvent::Kind::readback;
         e.quantity = static_cast<std::uint8_t>(i);
-        e.mono_ns = mono_ns();
+        e.mono_ns = engine::monotonic_ns();
         e.commanded = sp;
         e.value = m->value;
         e.settle = m->in_limits ? (*m->in_limits ? SettleState::settled : SettleState::moving) : SettleState::moving;
