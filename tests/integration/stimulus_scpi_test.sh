@@ -85,27 +85,27 @@ bench garbage "tcp = \"127.0.0.1:$port\"" 4
 run garbage || true
 grep -q 'stimulus adts: FAILED: garbage' "$dir/garbage.out" || fail "garbage: not FAILED"
 
+# run_with_status NAME AFTER CHECK: the run in the background, its control socket's stimulus status AFTER
+# seconds in, then CHECK (a Python expression on d, the first stimulus device) on that status.
+run_with_status() {
+    "$HILGATE" run "$dir/$1.toml" --no-status --no-record >"$dir/$1.out" 2>&1 &
+    local p=$!
+    sleep "$2"
+    "$HILGATE" ctl "$dir/$1.sock" status >"$dir/$1.json" || fail "$1: ctl"
+    wait $p || true
+    $PY -c "import json,sys; d=json.load(open(sys.argv[1]))['stimuli'][0]; assert $3, d" "$dir/$1.json" ||
+        fail "$1: $3"
+}
+
 # 5. A device that refuses a command (its error queue): counted, the device stays up.
 start_instrument refuse --error-on SOUR:PRES
 bench refuse "tcp = \"127.0.0.1:$port\"" 8
-"$HILGATE" run "$dir/refuse.toml" --no-status --no-record >"$dir/refuse.out" 2>&1 &
-p=$!
-sleep 5
-"$HILGATE" ctl "$dir/refuse.sock" status >"$dir/refuse.json" || fail "refuse: ctl"
-wait $p || true
-$PY -c 'import json,sys; d=json.load(open(sys.argv[1]))["stimuli"][0]; assert d["device_errors"] > 10 and d["state"] == "running" and d["failures"] == 0, d' \
-    "$dir/refuse.json" || fail "refuse: device errors not counted"
+run_with_status refuse 5 'd["device_errors"] > 10 and d["state"] == "running" and d["failures"] == 0'
 
 # 6. The connection drops: FAILED, reconnected with backoff, running again.
 start_instrument drop --drop-after 60
 bench drop "tcp = \"127.0.0.1:$port\"" 10
-"$HILGATE" run "$dir/drop.toml" --no-status --no-record >"$dir/drop.out" 2>&1 &
-p=$!
-sleep 8
-"$HILGATE" ctl "$dir/drop.sock" status >"$dir/drop.json" || fail "drop: ctl"
-wait $p || true
-$PY -c 'import json,sys; d=json.load(open(sys.argv[1]))["stimuli"][0]; assert d["reconnects"] >= 1 and d["failures"] >= 1 and d["state"] == "running", d' \
-    "$dir/drop.json" || fail "drop: no reconnect"
+run_with_status drop 8 'd["reconnects"] >= 1 and d["failures"] >= 1 and d["state"] == "running"'
 [ "$(grep -c -- '-- client connected' "$dir/drop.log")" -ge 2 ] || fail "drop: the instrument saw one connection"
 
 # 7. The serial transport: the same instrument on one end of a socat pty pair, hilgate on the other.
