@@ -12,10 +12,22 @@ endif()
 option(HILGATE_HARDWARE "Build the transports (libserialport, libmodbus, libgpiod, SocketCAN), the bridge and the CLI" ON)
 option(HILGATE_FUZZ "Build the fuzz targets with libFuzzer (clang); otherwise they build as corpus replayers" OFF)
 option(HILGATE_BENCH "Build the Google Benchmark programs in bench/" ON)
+set(HILGATE_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined or thread (tools/dev sanitize)")
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+if(HILGATE_SANITIZE)
+  # Every target, so the integration and VM tests run the instrumented binary; UBSan findings abort the test.
+  add_compile_options(-fsanitize=${HILGATE_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${HILGATE_SANITIZE})
+endif()
+if(HILGATE_FUZZ)
+  # The libraries carry the fuzzer's coverage too (only the fuzz targets link the libFuzzer main).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 # Warnings are an error on our code only; third-party headers come in as SYSTEM.

@@ -1,17 +1,26 @@
 # tests/fuzz/<name>_fuzz.cpp defines LLVMFuzzerTestOneInput; tests/fuzz/corpus/<name>/ is its small seed corpus.
 # With HILGATE_FUZZ (clang) each builds as a libFuzzer binary; otherwise as a replayer that runs the corpus
 # through the target under CTest, so every build checks the corpus still passes.
+add_custom_target(hilgate_fuzz_targets)
 file(GLOB HILGATE_FUZZERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cpp)
+if(NOT HILGATE_HARDWARE)
+  list(REMOVE_ITEM HILGATE_FUZZERS ${CMAKE_CURRENT_SOURCE_DIR}/bridge_config_fuzz.cpp)
+endif()
 foreach(source ${HILGATE_FUZZERS})
   get_filename_component(name ${source} NAME_WE)
   string(REGEX REPLACE "_fuzz$" "" corpus ${name})
   if(HILGATE_FUZZ)
     add_executable(${name} ${source})
-    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
-    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   else()
     add_executable(${name} ${source} replay_main.cpp)
     add_test(NAME fuzz.${corpus} COMMAND ${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus})
   endif()
+  add_dependencies(hilgate_fuzz_targets ${name})
   target_link_libraries(${name} PRIVATE hilgate_protocol hilgate_warnings)
 endforeach()
+# The configuration target (bridge_config_fuzz) is the whole `hilgate check` path: it needs the bridge.
+if(TARGET bridge_config_fuzz)
+  target_link_libraries(bridge_config_fuzz PRIVATE hilgate_bridge)
+  target_compile_definitions(bridge_config_fuzz PRIVATE HILGATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
