@@ -141,8 +141,22 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
         for (const auto& f : faults) std::cout << "  " << f << '\n';
     }
     if (e.interrupted()) std::cout << "(stopped by signal at t = " << e.now_s() << " s)\n";
+    if (mqtt) {
+        const auto c = mqtt->counters();
+        std::cout << "MQTT: " << c.published << " published, " << c.throttled << " throttled, " << c.dropped
+                  << " dropped, " << c.not_connected << " refused while not connected; " << c.connects
+                  << " connects, " << c.disconnects << " disconnects, " << c.commands << " commands\n";
+    }
     if (recorder) {
-        recorder->finish(e, summary);
+        try {
+            recorder->finish(e, summary);
+        } catch (const record::RecordError& err) {  // disk full: what was committed stays readable
+            const auto c = recorder->counters();
+            std::cerr << "hilgate: the record could not be finished (" << err.what() << "): it holds "
+                      << c.samples_written << " samples committed before the failure, " << c.samples_dropped
+                      << " dropped; no report\n";
+            return 1;
+        }
         const auto c = recorder->counters();
         write_report(db_path);
         const auto base = std::filesystem::path(db_path).replace_extension("").string();

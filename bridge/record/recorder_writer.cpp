@@ -5,6 +5,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <iostream>
 #include <limits>
 
 #include "bridge/engine/engine.hpp"
@@ -129,14 +130,12 @@ void SqliteRecorder::writer_loop() {
     const auto interval = std::chrono::milliseconds(options_.flush_interval_ms);
     for (;;) {
         const bool stopping = stop_.load(std::memory_order_acquire);
-        std::size_t rows = 0;
+        std::size_t rows = 0, n = 0, frames = 0;
         try {
             db_->exec("BEGIN");
-            const std::size_t n =
-                samples_.drain(options_.batch_rows, [&](const engine::SampleRecord& s) { q.samples.add(s); });
+            n = samples_.drain(options_.batch_rows, [&](const engine::SampleRecord& s) { q.samples.add(s); });
             q.samples.flush();
-            const std::size_t frames =
-                frames_.drain(options_.batch_rows, [&](const engine::FrameRecord& f) { q.frames.add(f); });
+            frames = frames_.drain(options_.batch_rows, [&](const engine::FrameRecord& f) { q.frames.add(f); });
             q.frames.flush();
             rows = std::max(n, frames);
             rows = std::max(rows, events_.drain(options_.batch_rows, [&](const Event& e) {
@@ -155,8 +154,14 @@ void SqliteRecorder::writer_loop() {
             written_.fetch_add(n, std::memory_order_relaxed);
             frames_written_.fetch_add(frames, std::memory_order_relaxed);
             if (rows) batches_.fetch_add(1, std::memory_order_relaxed);
-        } catch (const RecordError&) {
-            write_errors_.fetch_add(1, std::memory_order_relaxed);
+        } catch (const RecordError& e) {
+            // Said once; the batch's rows are dropped and counted as such (disk full: the record ends here).
+            if (write_errors_.fetch_add(1, std::memory_order_relaxed) == 0)
+                std::cerr << "hilgate: record " << e.what()
+                          << ": the record ends here; the run goes on, its samples and frames counted as dropped"
+                          << std::endl;
+            dropped_.fetch_add(n, std::memory_order_relaxed);
+            frames_dropped_.fetch_add(frames, std::memory_order_relaxed);
             q.samples.discard();  // a failed batch is not retried half-written
             q.frames.discard();
             try {

@@ -39,12 +39,12 @@ struct RecorderOptions {
 
 struct RecorderCounters {
     std::uint64_t samples_queued = 0;
-    std::uint64_t samples_dropped = 0;  // the queue was full
+    std::uint64_t samples_dropped = 0;  // the queue was full, or their batch could not be written
     std::uint64_t events_dropped = 0;
     std::uint64_t samples_written = 0;
     std::uint64_t events_written = 0;
     std::uint64_t frames_queued = 0;
-    std::uint64_t frames_dropped = 0;  // the frame queue was full
+    std::uint64_t frames_dropped = 0;  // the frame queue was full, or their batch could not be written
     std::uint64_t frames_written = 0;
     std::uint64_t batches = 0;
     std::uint64_t max_queue_fill = 0;
