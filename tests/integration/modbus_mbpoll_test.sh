@@ -130,9 +130,11 @@ fi
 grep -qi "crc" <<<"$out" || fail "want a CRC error from mbpoll: $out"
 echo "rtu bad crc: ok"
 
-"$HILGATE" emulate modbus "$dir/dev.toml" --tcp "127.0.0.1:$((port))" --exception 4 2>"$dir/exc.log" & pids+=($!)
-sleep 0.5  # the first TCP server still holds the port: this one must fail to bind
-if kill -0 "${pids[-1]}" 2>/dev/null; then fail "second server bound a busy port"; fi
+# The first TCP server still holds the port: this one must fail to bind and exit (timeout: it bound it).
+busy_rc=0
+timeout 60 "$HILGATE" emulate modbus "$dir/dev.toml" --tcp "127.0.0.1:$((port))" --exception 4 2>"$dir/exc.log" ||
+    busy_rc=$?
+[ "$busy_rc" != 0 ] && [ "$busy_rc" != 124 ] || fail "second server bound a busy port (exit $busy_rc)"
 kill "${pids[0]}"; wait "${pids[0]}" 2>/dev/null || true
 "$HILGATE" emulate modbus "$dir/dev.toml" --tcp "127.0.0.1:$port" --exception 4 2>"$dir/exc.log" & pids+=($!)
 for _ in $(seq 50); do grep -q "tcp server on" "$dir/exc.log" && break; sleep 0.1; done

@@ -13,11 +13,14 @@ free_port() { $PY -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0));
 py_port=$(free_port); hg_port=$(free_port)
 
 $PY "$HILGATE_SOURCE_DIR/tests/integration/modbus_pymodbus_device.py" "$py_port" 2>"$dir/py.log" & pids+=($!)
-"$HILGATE" emulate modbus --tcp "127.0.0.1:$hg_port" --no-response --fault-at 2 --fault-until 4.5 --duration 12 \
-    2>"$dir/emu.log" & pids+=($!)
 for _ in $(seq 50); do
     $PY -c "import socket,sys; socket.create_connection(('127.0.0.1',$py_port),0.2)" 2>/dev/null && break; sleep 0.1
 done
+# Started once pymodbus is up, and polled once it listens: its fault window counts from its own start, and a
+# slow start (a sanitizer build, a loaded machine) must not eat the good polls before the fault.
+"$HILGATE" emulate modbus --tcp "127.0.0.1:$hg_port" --no-response --fault-at 2 --fault-until 4.5 --duration 12 \
+    2>"$dir/emu.log" & pids+=($!)
+for _ in $(seq 100); do grep -q "tcp server on" "$dir/emu.log" && break; sleep 0.1; done
 
 cat >"$dir/ctrl-map.toml" <<'MAP'
 [[register]]
