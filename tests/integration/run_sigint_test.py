@@ -15,7 +15,16 @@ with tempfile.TemporaryDirectory(dir=os.environ.get("HILGATE_BUILD_DIR")) as d:
         db = os.path.join(d, f"run-{sig.name}.db")
         p = subprocess.Popen([h, "run", bench, "--no-status", "--record", db],
                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        time.sleep(4)
+        # Signalled once samples are committed (a fixed 4 s was too short for a sanitizer build under load).
+        for _ in range(1200):
+            try:
+                with sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5) as c:
+                    if c.execute("SELECT COUNT(*) FROM samples").fetchone()[0] > 0:
+                        break
+            except sqlite3.OperationalError:
+                pass  # not created yet
+            time.sleep(0.1)
+        time.sleep(1)
         p.send_signal(sig)
         out, _ = p.communicate(timeout=60)
         if p.returncode != 0 or "stopped by signal" not in out:

@@ -71,7 +71,13 @@ def run(framing, workdir):
             time.sleep(0.1)
         mon = subprocess.Popen([HILGATE, "monitor", "a429", rx, "--framing", framing, "--json", "--duration", "4",
                                 "--interval", "4", "--gap-ms", "5"], stdout=subprocess.PIPE, text=True)
-        time.sleep(0.4)
+        # Written once the monitor holds the port (a slow start, e.g. a sanitizer build, missed a fixed 0.4 s).
+        pty = os.path.realpath(rx)
+        for _ in range(300):
+            fds = os.listdir(f"/proc/{mon.pid}/fd") if os.path.exists(f"/proc/{mon.pid}/fd") else []
+            if any(os.path.realpath(f"/proc/{mon.pid}/fd/{fd}") == pty for fd in fds):
+                break
+            time.sleep(0.05)
         port = serial.Serial(tx, 115200, timeout=1)
         port.write(b"\x13\x37garbage\x00" if framing == "cobs" else b"")  # junk before the first frame
         time.sleep(0.05)
