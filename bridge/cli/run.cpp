@@ -153,8 +153,8 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
         } catch (const record::RecordError& err) {  // disk full: what was committed stays readable
             const auto c = recorder->counters();
             std::cerr << "hilgate: the record could not be finished (" << err.what() << "): it holds "
-                      << c.samples_written << " samples committed before the failure, " << c.samples_dropped
-                      << " dropped; no report\n";
+                      << c.samples_written << " samples committed before the failure, " << c.samples_unwritten
+                      << " unwritten, " << c.samples_dropped << " dropped; no report\n";
             return 1;
         }
         const auto c = recorder->counters();

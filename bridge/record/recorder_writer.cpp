@@ -158,10 +158,10 @@ void SqliteRecorder::writer_loop() {
             // Said once; the batch's rows are dropped and counted as such (disk full: the record ends here).
             if (write_errors_.fetch_add(1, std::memory_order_relaxed) == 0)
                 std::cerr << "hilgate: record " << e.what()
-                          << ": the record ends here; the run goes on, its samples and frames counted as dropped"
+                          << ": the record ends here; the run goes on, its samples and frames counted as unwritten"
                           << std::endl;
-            dropped_.fetch_add(n, std::memory_order_relaxed);
-            frames_dropped_.fetch_add(frames, std::memory_order_relaxed);
+            unwritten_.fetch_add(n, std::memory_order_relaxed);
+            frames_unwritten_.fetch_add(frames, std::memory_order_relaxed);
             q.samples.discard();  // a failed batch is not retried half-written
             q.frames.discard();
             try {
@@ -198,6 +198,8 @@ void SqliteRecorder::write_end(const RunTotals& totals, const engine::Summary& s
     put_counter("recorder", "batches", c.batches);
     put_counter("recorder", "max_queue_fill", c.max_queue_fill);
     put_counter("recorder", "write_errors", c.write_errors);
+    put_counter("recorder", "samples_unwritten", c.samples_unwritten);
+    put_counter("recorder", "frames_unwritten", c.frames_unwritten);
     put_counter("recorder", "writer_promotions", c.writer_promotions);
     for (const auto& row : totals.counters) put_counter(row.scope, row.name, row.value);
 

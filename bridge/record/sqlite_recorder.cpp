@@ -190,6 +190,8 @@ RecorderCounters SqliteRecorder::counters() const {
     c.max_queue_fill = max_fill_.load();
     c.write_errors = write_errors_.load();
     c.writer_promotions = promotions_.load();
+    c.samples_unwritten = unwritten_.load();
+    c.frames_unwritten = frames_unwritten_.load();
     return c;
 }
 

@@ -39,18 +39,20 @@ struct RecorderOptions {
 
 struct RecorderCounters {
     std::uint64_t samples_queued = 0;
-    std::uint64_t samples_dropped = 0;  // the queue was full, or their batch could not be written
+    std::uint64_t samples_dropped = 0;  // the queue was full
     std::uint64_t events_dropped = 0;
     std::uint64_t samples_written = 0;
     std::uint64_t events_written = 0;
     std::uint64_t frames_queued = 0;
-    std::uint64_t frames_dropped = 0;  // the frame queue was full, or their batch could not be written
+    std::uint64_t frames_dropped = 0;  // the frame queue was full
     std::uint64_t frames_written = 0;
     std::uint64_t batches = 0;
     std::uint64_t max_queue_fill = 0;
     std::uint64_t write_errors =
         0;  // batches SQLite refused (disk full ...): their rows are lost, and counted
     std::uint64_t writer_promotions = 0;  // times a queue passed half full and the writer left SCHED_IDLE
+    // Queued, but in a batch SQLite refused: queued = written + unwritten (offered = queued + dropped).
+    std::uint64_t samples_unwritten = 0, frames_unwritten = 0;
 };
 
 // A counter row: scope ("engine", "bus:adc-429", "parameter:mach"), name, value.
@@ -126,7 +128,7 @@ class SqliteRecorder final : public engine::RunObserver {
     std::atomic<std::uint64_t> queued_{0}, dropped_{0}, events_dropped_{0}, max_fill_{0};
     std::atomic<std::uint64_t> frames_queued_{0}, frames_dropped_{0};
     std::atomic<std::uint64_t> written_{0}, events_written_{0}, frames_written_{0}, batches_{0},
-        write_errors_{0};
+        write_errors_{0}, unwritten_{0}, frames_unwritten_{0};
     std::mutex wake_mutex_;
     std::condition_variable wake_;
     std::atomic<bool> kick_{false};  // a producer asks for a batch now (the waits never miss the flag)
