@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-#include <toml++/toml.hpp>
+#include <toml++/toml.h>
 
 #include "bridge/config/bridge_config.hpp"
 #include "bridge/config/config_error.hpp"

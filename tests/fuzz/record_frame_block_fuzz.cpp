@@ -13,7 +13,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const bool whole = hilgate::record::for_each_frame(
         std::span(data, size),
         [&](const hilgate::engine::FrameRecord& f) { hilgate::record::append_frame(again, f); });
-    if (again.size() > size || std::memcmp(again.data(), data, again.size()) != 0) __builtin_trap();
+    if (again.size() > size || (!again.empty() && std::memcmp(again.data(), data, again.size()) != 0)) __builtin_trap();
     if (whole && again.size() != size) __builtin_trap();
     return 0;
 }
