@@ -81,23 +81,23 @@ CFG
 value_of() { grep -E "^\[$1\]:" | head -1 | awk '{print $2}'; }
 check_reads() {  # $1 = mbpoll link options
     local m="$1" out
-    out=$(mbpoll $m -a 1 -r 1 -c 1 -t 4:float -B -1 -q) || fail "ABCD read: $out"
+    out=$(mbpoll $m -o 5 -a 1 -r 1 -c 1 -t 4:float -B -1 -q) || fail "ABCD read: $out"
     [[ $(value_of 1 <<<"$out") == 123456 ]] || fail "ABCD float via -B: $out"
-    out=$(mbpoll $m -a 1 -r 3 -c 1 -t 4:float -1 -q) || fail "CDAB read: $out"
+    out=$(mbpoll $m -o 5 -a 1 -r 3 -c 1 -t 4:float -1 -q) || fail "CDAB read: $out"
     [[ $(value_of 3 <<<"$out") == 123456 ]] || fail "CDAB float (mbpoll's default word order): $out"
-    out=$(mbpoll $m -a 1 -r 1 -c 8 -t 4:hex -1 -q) || fail "hex read: $out"
+    out=$(mbpoll $m -o 5 -a 1 -r 1 -c 8 -t 4:hex -1 -q) || fail "hex read: $out"
     local regs
     regs=$(grep -oE '0x[0-9A-F]{4}' <<<"$out" | tr '\n' ' ')
     [[ $regs == "0x47F1 0x2000 0x2000 0x47F1 0xF147 0x0020 0x0020 0xF147 " ]] || fail "raw word orders: $regs"
-    out=$(mbpoll $m -a 1 -r 9 -c 1 -t 4 -1 -q) || fail "i16 read: $out"
+    out=$(mbpoll $m -o 5 -a 1 -r 9 -c 1 -t 4 -1 -q) || fail "i16 read: $out"
     grep -qE '^\[9\]:\s+64302 \(-1234\)' <<<"$out" || fail "i16 -12.34 / 0.01 = -1234 = 0xFB2E: $out"
-    out=$(mbpoll $m -a 1 -r 10 -c 1 -t 4:int -B -1 -q) || fail "u32 read: $out"
+    out=$(mbpoll $m -o 5 -a 1 -r 10 -c 1 -t 4:int -B -1 -q) || fail "u32 read: $out"
     [[ $(value_of 10 <<<"$out") == 305419896 ]] || fail "u32 ABCD: $out"
-    out=$(mbpoll $m -a 1 -r 1 -c 3 -t 0 -1 -q) || fail "coil read: $out"
+    out=$(mbpoll $m -o 5 -a 1 -r 1 -c 3 -t 0 -1 -q) || fail "coil read: $out"
     [[ "$(value_of 1 <<<"$out") $(value_of 2 <<<"$out") $(value_of 3 <<<"$out")" == "1 0 1" ]] || fail "coils: $out"
-    out=$(mbpoll $m -a 1 -r 1 -c 1 -t 3:float -B -1 -q) || fail "input register read: $out"
+    out=$(mbpoll $m -o 5 -a 1 -r 1 -c 1 -t 3:float -B -1 -q) || fail "input register read: $out"
     [[ $(value_of 1 <<<"$out") == 250.5 ]] || fail "input f32: $out"
-    if out=$(mbpoll $m -a 1 -r 200 -c 1 -t 4 -1 -q 2>&1); then fail "read outside the map succeeded: $out"; fi
+    if out=$(mbpoll $m -o 5 -a 1 -r 200 -c 1 -t 4 -1 -q 2>&1); then fail "read outside the map succeeded: $out"; fi
     grep -qi "illegal data address" <<<"$out" || fail "want exception 2 outside the map: $out"
     out=$(mbpoll $m -a 1 -r 11 -t 4 -1 -q 4321 2>&1) || fail "write FC6: $out"
 }
