@@ -59,6 +59,9 @@ Engine::Engine(const config::BridgeConfig& config, RunOptions options) : config_
     publishers_.resize(n);
     open_ports(options);
     channels_.reserve(n);
+    // Health transitions are appended on the frame path: room for thousands, so a run's transitions do not
+    // allocate there (a loaded machine makes streams go stale and recover many times).
+    events_.reserve(std::max<std::size_t>(4096, 64 * n));
     for (std::size_t i = 0; i < n; ++i) {
         const auto& p = config.parameters[i];
         Intervals intervals;

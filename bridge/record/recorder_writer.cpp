@@ -5,6 +5,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <iostream>
 #include <limits>
 
 #include "bridge/engine/engine.hpp"
@@ -130,14 +131,12 @@ void SqliteRecorder::writer_loop() {
     const auto interval = std::chrono::milliseconds(options_.flush_interval_ms);
     for (;;) {
         const bool stopping = stop_.load(std::memory_order_acquire);
-        std::size_t rows = 0;
+        std::size_t rows = 0, n = 0, frames = 0;
         try {
             db_->exec("BEGIN");
-            const std::size_t n =
-                samples_.drain(options_.batch_rows, [&](const engine::SampleRecord& s) { q.samples.add(s); });
+            n = samples_.drain(options_.batch_rows, [&](const engine::SampleRecord& s) { q.samples.add(s); });
             q.samples.flush();
-            const std::size_t frames =
-                frames_.drain(options_.batch_rows, [&](const engine::FrameRecord& f) { q.frames.add(f); });
+            frames = frames_.drain(options_.batch_rows, [&](const engine::FrameRecord& f) { q.frames.add(f); });
             q.frames.flush();
             rows = std::max(n, frames);
             rows = std::max(rows, events_.drain(options_.batch_rows, [&](const Event& e) {
@@ -164,8 +163,14 @@ void SqliteRecorder::writer_loop() {
             written_.fetch_add(n, std::memory_order_relaxed);
             frames_written_.fetch_add(frames, std::memory_order_relaxed);
             if (rows) batches_.fetch_add(1, std::memory_order_relaxed);
-        } catch (const RecordError&) {
-            write_errors_.fetch_add(1, std::memory_order_relaxed);
+        } catch (const RecordError& e) {
+            // Said once; the batch's rows are dropped and counted as such (disk full: the record ends here).
+            if (write_errors_.fetch_add(1, std::memory_order_relaxed) == 0)
+                std::cerr << "hilgate: record " << e.what()
+                          << ": the record ends here; the run goes on, its samples and frames counted as unwritten"
+                          << std::endl;
+            unwritten_.fetch_add(n, std::memory_order_relaxed);
+            frames_unwritten_.fetch_add(frames, std::memory_order_relaxed);
             q.samples.discard();  // a failed batch is not retried half-written
             q.frames.discard();
             try {
@@ -202,6 +207,8 @@ void SqliteRecorder::write_end(const RunTotals& totals, const engine::Summary& s
     put_counter("recorder", "batches", c.batches);
     put_counter("recorder", "max_queue_fill", c.max_queue_fill);
     put_counter("recorder", "write_errors", c.write_errors);
+    put_counter("recorder", "samples_unwritten", c.samples_unwritten);
+    put_counter("recorder", "frames_unwritten", c.frames_unwritten);
     put_counter("recorder", "writer_promotions", c.writer_promotions);
     for (const auto& row : totals.counters) put_counter(row.scope, row.name, row.value);
 
