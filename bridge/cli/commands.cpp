@@ -39,6 +39,8 @@ int run_replay(int argc, char** argv);
 std::string replay_manual();
 int run_identify(int argc, char** argv);
 std::string identify_manual();
+int run_campaign(int argc, char** argv);
+std::string campaign_manual();
 
 namespace {
 const std::array kCommands{
@@ -66,6 +68,8 @@ const std::array kCommands{
     Command{"identify",
             "what a sensor is: dynamics, errors, Allan deviation, graded against its model and the seed",
             identify_manual, run_identify},
+    Command{"campaign", "fault matrices judged in-process: P_D, time to detect, false alarms, JUnit",
+            campaign_manual, run_campaign},
 };
 }  // namespace
 

@@ -7,6 +7,7 @@
 #include <csignal>
 #include <functional>
 
+#include "bridge/campaign/campaign_config.hpp"
 #include "bridge/cli/command.hpp"
 #include "bridge/config/toml_reader.hpp"
 #include "bridge/engine/control.hpp"
@@ -230,6 +231,12 @@ int check(int argc, char** argv) {
     std::string path;
     app.add_option("CONFIG", path, "bench configuration (TOML)")->required();
     if (!parse(app, argc, argv, check_manual())) return 0;
+    if (campaign::is_campaign_file(path)) {
+        const auto c = campaign::load_campaign(path);
+        std::cout << path << ": OK: campaign on bench '" << c.bench.bench.name << "', " << c.rows.size()
+                  << " rows x " << c.seeds.size() << " seeds, " << c.searches.size() << " searches\n";
+        return 0;
+    }
     const auto config = config::load_bridge_config(path);
     engine::RunOptions dry;
     dry.open_devices = false;
@@ -313,7 +320,9 @@ SYNOPSIS
 
 DESCRIPTION
   Parses CONFIG and its includes, checks every section, binding, label and model reference, and prints
-  one line. Every problem is reported as file:line: message.
+  one line. Every problem is reported as file:line: message. A campaign file (one with a [campaign]
+  table, see `hilgate help campaign`) is checked as a campaign: its bench, and every fault its matrix and
+  searches generate, each error at the [[matrix]] or [[search]] entry.
 
 EXIT STATUS
   0 the configuration is valid; 2 it is not.

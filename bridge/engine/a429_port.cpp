@@ -1,4 +1,5 @@
 #include "bridge/engine/a429_port.hpp"
+#include "bridge/engine/a429_word.hpp"
 
 #include <cmath>
 #include <sys/epoll.h>
@@ -257,13 +258,20 @@ double A429Port::capture_time(const a429::ReceivedWord& w) const {
     return static_cast<double>(now_us - back) * 1e-6;
 }
 
+std::optional<std::uint32_t> a429_word(const a429::LabelDef& def, const units::Conversion& unit, double value_si,
+                                       unsigned sdi, unsigned ssm) {
+    double value = unit.from_si(value_si);
+    // Angles on a +-180 BNR label: republish 200 deg as -160 deg.
+    if (def.unit == "deg" && def.encoding == a429::Encoding::bnr && def.range == 180)
+        value -= 360.0 * std::floor((value + 180.0) / 360.0);
+    auto word = a429::encode(def, value, sdi, ssm);
+    if (!word) return std::nullopt;
+    return *word;
+}
+
 bool A429Port::transmit(serial::ByteStream& stream, OutBuffer& buffer, const Bound& out, double value_si,
                         unsigned ssm, bool corrupt, std::optional<double> t_s) {
-    double value = out.unit.from_si(value_si);
-    // Angles on a +-180 BNR label: republish 200 deg as -160 deg.
-    if (out.def->unit == "deg" && out.def->encoding == a429::Encoding::bnr && out.def->range == 180)
-        value -= 360.0 * std::floor((value + 180.0) / 360.0);
-    auto word = a429::encode(*out.def, value, out.sdi.value_or(0), ssm);
+    auto word = a429_word(*out.def, out.unit, value_si, out.sdi.value_or(0), ssm);
     if (!word) {
         ++counters_.out_of_range;
         return false;

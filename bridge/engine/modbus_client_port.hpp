@@ -50,6 +50,11 @@ class ModbusClientPort final : public BusPort {
     double input_quantum_si(std::size_t parameter) const {
         return entries_[*input_entry_.at(parameter)].quantum_si;
     }
+    // The wall-clock poll period of a bound source (the engine scales it by the speed, as its intervals).
+    double input_poll_period_s(std::size_t parameter) const {
+        const auto& e = device_.map[*input_entry_.at(parameter)];
+        return (e.period_ms ? e.period_ms : device_.period_ms) * 1e-3;
+    }
     modbus::DeviceCounters device_counters() const;
 
   private:

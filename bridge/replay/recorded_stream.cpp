@@ -62,8 +62,9 @@ class PortEncodings {
             else
                 e.can = binding;
         } else {
-            e.quantum_si =
-                static_cast<const engine::ModbusClientPort&>(*ports_[bus]).input_quantum_si(parameter);
+            const auto& port = static_cast<const engine::ModbusClientPort&>(*ports_[bus]);
+            e.quantum_si = port.input_quantum_si(parameter);
+            e.poll_s = port.input_poll_period_s(parameter) * config_.bench.speed;
         }
         return e;
     }

@@ -30,6 +30,9 @@ struct StreamEncoding {
     const a429::LabelDef* label = nullptr;  // ARINC-429 sources; null: the raw value carries no status
     double quantum_si = 0;                  // Measurement::quantum: one count of an integer on the bus, in SI
     double min_interval_s = 0, max_interval_s = 0;
+    // A polled source (Modbus client): its register follows the model every tick and is read every poll_s
+    // (simulation seconds); 0 for a pushed stream.
+    double poll_s = 0;
     // CANaerospace sources: status and resolution as the live port gives a frame of the binding's type. The
     // sample row keeps the payload, not the data type: NaN is NODATA or ERROR as the raw word says
     // (engine::no_value_raw), a frame of another type (type_mismatches) has the binding's resolution. DBC

@@ -40,6 +40,9 @@ public:
     const std::vector<engine::HealthEvent>& events() const { return events_; }
     const std::vector<engine::FaultWindow>& windows() const { return windows_; }
     double now_s() const { return refs_.t_s(); }
+    // The models as stepped, and the streams' bus encodings: what an in-process campaign cell emulates from.
+    const engine::References& references() const { return refs_; }
+    const RecordedStreams& streams() const { return streams_; }
     std::uint64_t model_steps() const { return refs_.steps(); }
     std::uint64_t samples() const { return samples_; }
     std::uint64_t skipped() const { return skipped_; }

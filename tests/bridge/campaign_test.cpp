@@ -1,0 +1,170 @@
+// hilgate campaign: the campaign file with file:line errors, one in-process cell against a live engine run of
+// the same fault, a row whose acceptance cannot be met, the outputs (JUnit, journal) and the resume.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "bridge/campaign/campaign_outputs.hpp"
+#include "bridge/engine/engine.hpp"
+#include "tests/bridge/record_fixture.hpp"
+
+using namespace hilgate;
+
+namespace {
+
+struct Files {
+    record::test::TempDir dir;
+    std::string campaign(const std::string& body) {
+        std::ostringstream bench;
+        bench << record::test::two_parameter_config(dir.path, "duration_s = 40\nspeed = 20\n").document;
+        dir.write("bench.toml", bench.str());
+        return dir.write("campaign.toml", "include = [\"bench.toml\"]\n" + body);
+    }
+};
+
+std::string error_of(const std::string& path) {
+    try {
+        campaign::load_campaign(path);
+    } catch (const config::ConfigError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+const std::string kDrift = R"(
+[campaign]
+seeds = [1, 2]
+[acceptance]
+max_ttd_s = 20
+[[matrix]]
+target = "baro.altitude_m"
+type = "drift"
+magnitudes = [3.0, 6.0]
+start_s = [15]
+for_s = 15
+)";
+
+}  // namespace
+
+TEST_CASE("a campaign file expands into rows and seeds; its errors are at the matrix entry") {
+    Files f;
+    const auto c = campaign::load_campaign(f.campaign(kDrift));
+    CHECK(c.rows.size() == 2);
+    CHECK(c.seeds == std::vector<std::uint64_t>{1, 2});
+    CHECK(c.duration_s == 40);
+    CHECK(c.rows[1].magnitude == 6.0);
+    CHECK(c.rows[0].acceptance.max_ttd_s == 20);
+    CHECK(campaign::magnitude_label(c.rows[0], 3.0) == "rate=3.0");
+
+    const auto bad_noise = f.campaign(
+        "[campaign]\n[[matrix]]\ntarget = \"baro.altitude_m\"\ntype = \"noise\"\n"
+        "magnitudes = [-1.0]\nstart_s = 5\n");
+    CHECK(error_of(bad_noise) == bad_noise + ":3: a noise sigma is >= 0");
+    const auto unknown = f.campaign(
+        "[campaign]\n[[matrix]]\ntarget = \"baro.altitude_m\"\ntype = \"bias\"\n"
+        "magnitudes = [1.0]\nstart_s = 5\nmagnitude = 3\n");
+    CHECK(error_of(unknown).starts_with(unknown + ":8: unknown key 'magnitude'"));
+    const auto no_sensor = f.campaign(
+        "[campaign]\n[[matrix]]\ntarget = \"nose.wheel\"\ntype = \"bias\"\n"
+        "magnitudes = [1.0]\nstart_s = 5\n");
+    CHECK(error_of(no_sensor).starts_with(no_sensor + ":3: "));
+    const auto p = f.campaign(
+        "[campaign]\n[acceptance]\np_detect = 2\n[[matrix]]\ntarget = \"baro.altitude_m\"\n"
+        "type = \"bias\"\nmagnitudes = [1.0]\nstart_s = 5\n");
+    CHECK(error_of(p) == p + ":4: p_detect is a probability, 0..1");
+    const auto search = f.campaign(
+        "[campaign]\n[[search]]\ntarget = \"baro.altitude_m\"\ntype = \"bias\"\n"
+        "from = 5\nto = 1\nresolution = 0.1\nstart_s = 5\n");
+    CHECK(error_of(search) == search + ":3: a search needs from < to");
+}
+
+TEST_CASE("an in-process cell detects what a live engine run of the same fault detects, within two ticks") {
+    record::test::TempDir dir;
+    const auto config = record::test::two_parameter_config(dir.path, "speed = 20\nduration_s = 40\n", R"(
+[[fault]]
+target = "baro.altitude_m"
+type = "drift"
+rate_per_s = 3.0
+start_s = 15
+end_s = 30
+)");
+    engine::RunOptions options;
+    options.live_status = false;
+    engine::Engine live(config, options);
+    live.run();
+    const auto live_summary = engine::summarise(live);
+    REQUIRE(live_summary.faults.size() == 1);
+    REQUIRE(live_summary.faults[0].detected_s);
+
+    const auto cell = campaign::judge_config(config, "baro.altitude_m", 40);
+    REQUIRE(cell.error.empty());
+    REQUIRE(cell.detected_s);
+    CHECK(std::abs(*cell.detected_s - *live_summary.faults[0].detected_s) <= 0.02 + 1e-9);
+    CHECK(cell.parameter == live_summary.faults[0].parameter);
+    CHECK(cell.false_alarms.size() == live_summary.false_alarms.size());
+    CHECK(live_summary.passed());
+    REQUIRE(cell.applied_s);
+    CHECK(*cell.applied_s >= 15.0);
+    CHECK(*cell.applied_s < 15.2);
+}
+
+TEST_CASE("a row whose acceptance cannot be met fails each cell with its message; JUnit and resume") {
+    Files f;
+    const auto c = campaign::load_campaign(f.campaign(R"(
+[campaign]
+seeds = [1, 2]
+[[matrix]]
+target = "baro.altitude_m"
+type = "drift"
+magnitudes = [3.0]
+start_s = [15]
+for_s = 15
+acceptance = { max_ttd_s = 0.2 }
+[[matrix]]
+target = "baro.altitude_m"
+type = "bias"
+magnitudes = [400.0]
+start_s = [15, 60]
+)"));
+    campaign::RunControl control;
+    control.jobs = 2;
+    std::map<std::string, campaign::CellResult> journal;
+    control.on_cell = [&](const campaign::CellRecord& r) {
+        journal[r.id] = campaign::cell_result_from_json(campaign::cell_result_json(r.result));
+    };
+    const auto r = campaign::run_campaign(c, control);
+    REQUIRE(r.rows.size() == 3);
+    CHECK_FALSE(r.rows[0].passed);
+    CHECK(r.rows[0].p_detect == 0.0);
+    CHECK(r.rows[1].passed);
+    CHECK(r.rows[1].p_detect == 1.0);
+    CHECK(r.exit_code() == 1);
+    REQUIRE(r.cells.size() == 6);
+    CHECK(r.cells[0].verdict == campaign::Verdict::failure);
+    CHECK(r.cells[0].message.starts_with("late: detected "));
+    CHECK(r.cells[0].message.ends_with(" s after the injection, allowed 0.2 s"));
+    CHECK(r.cells[0].classname == "baro_altitude.drift");
+    CHECK(r.cells[0].name == "rate=3.0 start=15.0 seed=1");
+    CHECK(r.cells[4].verdict == campaign::Verdict::skipped);  // starts at 60 s, after the 40-s run
+    CHECK(journal.size() == 4);
+
+    const auto xml = campaign::junit_xml(c, r);
+    CHECK(
+        xml.find("<testsuite name=\"baro_altitude\" tests=\"6\" failures=\"2\" errors=\"0\" skipped=\"2\"") !=
+        std::string::npos);
+    CHECK(xml.find("<failure message=\"late: detected ") != std::string::npos);
+    CHECK(xml.find("<skipped message=\"starts at 60.0 s, after the run ends at 40.0 s\"/>") !=
+          std::string::npos);
+
+    // Resumed: nothing is judged again, and the verdicts are the same.
+    campaign::RunControl again;
+    again.resumed = journal;
+    std::size_t judged = 0;
+    again.on_cell = [&](const campaign::CellRecord&) { ++judged; };
+    const auto r2 = campaign::run_campaign(c, again);
+    CHECK(judged == 0);
+    CHECK(r2.rows[0].passed == r.rows[0].passed);
+    CHECK(r2.rows[1].ttd_s == r.rows[1].ttd_s);
+}
