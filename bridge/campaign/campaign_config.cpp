@@ -18,7 +18,7 @@ constexpr std::string_view kCampaignTables[] = {"campaign", "acceptance", "matri
 std::vector<double> numbers(const toml::table& t, std::string_view key, std::string_view what) {
     const toml::node* node = t.get(key);
     if (!node) return {};
-    if (auto one = get<double>(t, key); node->is_number() && one) return {*one};
+    if (node->is_number()) return {*get<double>(t, key)};
     const toml::array* list = node->as_array();
     if (!list || list->empty())
         fail_at(*node, std::string(what) + ": '" + std::string(key) + "' is a list of numbers");
@@ -206,7 +206,8 @@ CampaignConfig load_campaign(const std::string& path) {
     if (!head) throw config::ConfigError(path, 1, "a campaign file has a [campaign] table");
     toml::table campaign_tables;
     for (auto key : kCampaignTables)
-        if (toml::node* n = doc.get(key)) campaign_tables.insert(key, *n);
+        if (toml::node* n = doc.get(key))
+            campaign_tables.insert(key, std::move(*n));  // a copy loses its lines
     for (auto key : kCampaignTables) doc.erase(key);
     if (!doc.contains("bench"))
         throw config::ConfigError(path, 1, "include = [\"bench.toml\"]: the run configuration");

@@ -14,6 +14,7 @@ namespace {
 struct Job {
     RowSpec row;  // with the magnitude of this cell
     CellRecord record;
+    double duration_s = 0;
 };
 
 class Executor {
@@ -51,7 +52,7 @@ class Executor {
             r.message = "interrupted before it ran";
             return;
         } else {
-            r.result = judge_cell(c_, job.row, r.magnitude, r.seed);
+            r.result = judge_cell(c_, job.row, r.magnitude, r.seed, job.duration_s);
             const std::lock_guard lock(mutex_);
             if (control_.on_cell) control_.on_cell(r);
         }
@@ -68,7 +69,7 @@ class Executor {
 
 Job make_job(const CampaignConfig& c, const RowSpec& row, double magnitude, std::uint64_t seed,
              std::string prefix) {
-    Job j{row, {}};
+    Job j{row, {}, c.duration_s};
     j.row.magnitude = magnitude;
     CellRecord& r = j.record;
     r.suite = suite_of(c.bench, row.target);
@@ -142,7 +143,11 @@ RowResult aggregate(const RowSpec& spec, std::vector<CellRecord*> cells) {
 
 double probe(const CampaignConfig& c, const SearchSpec& s, double m, Executor& ex, SearchResult& out) {
     std::vector<Job> jobs;
-    for (auto seed : c.seeds) jobs.push_back(make_job(c, s.row, m, seed, "search:"));
+    for (auto seed : c.seeds) {
+        jobs.push_back(make_job(c, s.row, m, seed, "search:"));
+        // Detection within within_s is all a probe asks: it ends a tick after that.
+        jobs.back().duration_s = std::min(c.duration_s, s.row.start_s + s.row.acceptance.max_ttd_s + 0.1);
+    }
     ex.run(jobs);
     std::size_t run = 0, detected = 0;
     for (const auto& j : jobs) {

@@ -134,9 +134,10 @@ CellResult judge_config(const config::BridgeConfig& config, std::string_view tar
     return r;
 }
 
-CellResult judge_cell(const CampaignConfig& c, const RowSpec& row, double magnitude, std::uint64_t seed) {
+CellResult judge_cell(const CampaignConfig& c, const RowSpec& row, double magnitude, std::uint64_t seed,
+                      double duration_s) {
     try {
-        return judge_config(cell_config(c, row, magnitude, seed), row.target, c.duration_s);
+        return judge_config(cell_config(c, row, magnitude, seed), row.target, duration_s);
     } catch (const std::exception& e) {
         CellResult r;
         r.error = e.what();

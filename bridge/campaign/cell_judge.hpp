@@ -29,7 +29,9 @@ struct CellResult {
     bool detected_within(double max_ttd_s) const { return ttd_s() && *ttd_s() <= max_ttd_s + 1e-9; }
 };
 
-CellResult judge_cell(const CampaignConfig& c, const RowSpec& row, double magnitude, std::uint64_t seed);
+// `duration_s`: how far the cell runs (a search probe needs no more than its window to detect).
+CellResult judge_cell(const CampaignConfig& c, const RowSpec& row, double magnitude, std::uint64_t seed,
+                      double duration_s);
 // The same for a configuration already built (tests: a bench file with its own [[fault]]).
 CellResult judge_config(const config::BridgeConfig& config, std::string_view target, double duration_s);
 

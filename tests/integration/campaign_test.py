@@ -35,7 +35,7 @@ def example(tmp):
     assert len(all_cases) == 46, len(all_cases)  # 45 cells and the search
     keys = {(c.classname, c.name) for _, c in all_cases}
     assert len(keys) == 46, "classname + name are unique"
-    assert ("baro_altitude.drift", "rate=3.0 start=160.0 seed=2") in keys, sorted(keys)[:5]
+    assert ("baro_altitude.drift", "rate=8.0 start=160.0 seed=2") in keys, sorted(keys)[:5]
     assert ("heading.ssm", "ssm=0 start=440.0 seed=1") in keys
     suites = {s for s, _ in all_cases}
     assert suites == {"baro_altitude", "doppler_ground_speed", "heading", "true_airspeed", "radio_height"}, suites
@@ -58,8 +58,8 @@ def unmet(tmp):
     path = os.path.join(tmp, "unmet.toml")
     with open(path, "w") as f:
         f.write(f'include = ["{os.path.join(SOURCE, "examples", "demo.toml")}"]\n'
-                '[campaign]\nseeds = [1]\nduration_s = 200\n'
-                '[[matrix]]\ntarget = "baro.altitude_m"\ntype = "drift"\nmagnitudes = [1.0]\n'
+                '[campaign]\nseeds = [1]\nduration_s = 260\n'
+                '[[matrix]]\ntarget = "baro.altitude_m"\ntype = "drift"\nmagnitudes = [5.0]\n'
                 'start_s = [160]\nacceptance = { max_ttd_s = 0.5 }\n')
     code, out = run("campaign", path, "--out", os.path.join(tmp, "unmet"), "--no-progress")
     assert code == 1, out
