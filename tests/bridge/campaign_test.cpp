@@ -86,7 +86,7 @@ TEST_CASE("an in-process cell detects what a live engine run of the same fault d
 [[fault]]
 target = "baro.altitude_m"
 type = "drift"
-rate_per_s = 3.0
+rate_per_s = 12.0
 start_s = 15
 end_s = 30
 )");
@@ -118,7 +118,7 @@ seeds = [1, 2]
 [[matrix]]
 target = "baro.altitude_m"
 type = "drift"
-magnitudes = [3.0]
+magnitudes = [12.0]
 start_s = [15]
 for_s = 15
 acceptance = { max_ttd_s = 0.2 }
@@ -146,7 +146,7 @@ start_s = [15, 60]
     CHECK(r.cells[0].message.starts_with("late: detected "));
     CHECK(r.cells[0].message.ends_with(" s after the injection, allowed 0.2 s"));
     CHECK(r.cells[0].classname == "baro_altitude.drift");
-    CHECK(r.cells[0].name == "rate=3.0 start=15.0 seed=1");
+    CHECK(r.cells[0].name == "rate=12.0 start=15.0 seed=1");
     CHECK(r.cells[4].verdict == campaign::Verdict::skipped);  // starts at 60 s, after the 40-s run
     CHECK(journal.size() == 4);
 
