@@ -11,6 +11,7 @@
 #include "bridge/record/export.hpp"
 #include "bridge/record/frame_block.hpp"
 #include "bridge/record/frames.hpp"
+#include "bridge/record/schema.hpp"
 #include "bridge/record/sqlite_db.hpp"
 #include "bridge/record/sqlite_recorder.hpp"
 #include "drivers/can/candump_log.hpp"
@@ -64,7 +65,7 @@ TEST_CASE("record: raw ARINC-429 words and CAN frames read back through sqlite3"
 
     sqlite3* db = nullptr;
     REQUIRE(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK);
-    CHECK(query_text(db, "SELECT value FROM meta WHERE key = 'schema_version'") == "3");
+    CHECK(query_text(db, "SELECT value FROM meta WHERE key = 'schema_version'") == std::to_string(record::kSchemaVersion));
     CHECK(query_text(db, "SELECT group_concat(name || ':' || kind || ':' || interface, ',') FROM buses") ==
           "adc-429:a429:" + dir.path + "/a429-adc,nav-can:can:vcan0");
     // One block for the batch: its first frame byte for byte as frame_block.hpp lays it out, written by hand:
