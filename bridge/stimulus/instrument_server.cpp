@@ -10,6 +10,8 @@
 #include <ctime>
 #include <stdexcept>
 
+#include "bridge/engine/event_loop.hpp"
+
 namespace hilgate::stimulus {
 
 namespace {

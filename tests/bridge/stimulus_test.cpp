@@ -9,6 +9,7 @@
 
 #include "bridge/config/config_error.hpp"
 #include "bridge/config/stimulus_config.hpp"
+#include "bridge/engine/channel.hpp"
 #include "bridge/engine/engine.hpp"
 #include "bridge/stimulus/instrument.hpp"
 #include "bridge/stimulus/instrument_server.hpp"
@@ -291,4 +292,31 @@ TEST_CASE("the two-letter test set (CR) and the rate table (echoed prefix) run t
     const Profile laversab = load_profile("laversab-6300");
     CHECK(laversab.terminator == Terminator::cr);
     CHECK(laversab.find("altitude")->set == "ST={value}");
+}
+
+TEST_CASE("a sample taken while its stimulus is unsettled is not judged: the health stands, reason stimulus") {
+    config::ParameterConfig p;
+    p.name = "pressure_altitude";
+    engine::Channel c(p, 0.0, 0.1, 0.0);
+    std::vector<engine::HealthEvent> events;
+    engine::ReferenceValue ref{1000.0, 5.0, true};
+    const auto sample = [](double t, double v) {
+        engine::Measurement m;
+        m.t_s = t;
+        m.value = v;
+        return m;
+    };
+    c.on_measurement(sample(0.0, 1001.0), ref, events, 0);
+    ref.paused = true;
+    for (int i = 1; i <= 20; ++i) c.on_measurement(sample(0.05 * i, 1500.0), ref, events, 0);  // 100 sigma off
+    CHECK(c.validator().health() == validate::Health::ok);
+    CHECK(c.validator().counters().paused == 20);
+    CHECK(c.validator().counters().samples == 1);
+    CHECK((c.validator().reasons() & validate::kStimulus) != 0);
+    CHECK(events.empty());
+    CHECK_FALSE(c.on_tick(1.05, ref, events, 0));  // heard from: not stale
+    ref.paused = false;
+    c.on_measurement(sample(1.1, 1500.0), ref, events, 0);
+    CHECK(c.validator().health() == validate::Health::suspect);  // judged again
+    CHECK((c.validator().reasons() & validate::kStimulus) == 0);
 }
