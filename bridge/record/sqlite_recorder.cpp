@@ -22,7 +22,7 @@ namespace {
 template <std::size_t N>
 void copy_name(char (&dst)[N], std::string_view src) {
     const std::size_t n = std::min(src.size(), sizeof dst - 1);
-    std::memcpy(dst, src.data(), n);
+    if (n > 0) std::memcpy(dst, src.data(), n);  // an empty view may have no data() at all (UB for memcpy)
     dst[n] = '\0';
 }
 

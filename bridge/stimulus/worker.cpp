@@ -48,7 +48,7 @@ double mono_s() { return static_cast<double>(engine::monotonic_ns()) * 1e-9; }
 
 void copy_text(std::array<char, 104>& to, std::string_view text) {
     const std::size_t n = std::min(text.size(), to.size() - 1);
-    std::memcpy(to.data(), text.data(), n);
+    if (n > 0) std::memcpy(to.data(), text.data(), n);  // an empty view may have no data() (UB for memcpy)
     to[n] = '\0';
 }
 
