@@ -25,11 +25,15 @@ sent at the end of the run, on Ctrl-C / SIGTERM, on an error after start-up, and
 [[stimulus]] KEYS
   name              text, required        the device's name in status, summary and record
   profile           text, required        a shipped profile (druck-adts405, druck-pace, laversab-6300,
-                                          acutrol-rate-table) or a profile file (a path; relative to the bench)
-  tcp               "HOST[:PORT]"         a raw SCPI socket; the port defaults to the profile's default_port
-  serial            "/dev/..."            or a serial port / pty (one of tcp and serial)
+                                          acutrol-rate-table, modbus-pressure-controller) or a profile file
+                                          (a path; relative to the bench)
+  tcp               "HOST[:PORT]"         a raw SCPI socket, or Modbus TCP for a Modbus profile; the port
+                                          defaults to the profile's default_port
+  serial            "/dev/..."            or a serial port / pty (one of tcp and serial); Modbus RTU for a
+                                          Modbus profile
   baud              integer, 9600         serial only
-  frame             "8N1"                 serial only: data bits, parity N/E/O, stop bits
+  frame             "8N1"                 serial only: data bits, parity N/E/O, stop bits ("8E1" for Modbus RTU)
+  slave             integer, 1            Modbus profiles only: the unit id (1..247)
   rate_hz           number, 10            set-point cycles per second (0..1000)
   verify            bool, true            check the error queue and read each set-point back
   reconnect_max_s   number, 5             reconnect backoff doubles from 0.25 s up to this
@@ -52,8 +56,9 @@ sent at the end of the run, on Ctrl-C / SIGTERM, on an error after start-up, and
 
 PROFILE KEYS (a TOML file; the shipped ones are in bridge/stimulus/profiles/)
   name, description    text                 the profile's name (as selected) and what it is
+  transport            "scpi" | "modbus"    text lines, or register expressions over Modbus (below)
   terminator           "lf" | "cr" | "crlf" what ends a command; replies may end with any
-  default_port         integer, 5025        the TCP port when the bench gives none
+  default_port         integer, 5025        the TCP port when the bench gives none (502 for Modbus)
   timeout_ms           integer, 500         how long a query may take
   echo_header          bool, false          replies may start with the command's header (":SENS:PRES 1.2")
   identify             text                 a query run first (*IDN?); its answer is shown in status
@@ -77,6 +82,16 @@ PROFILE KEYS (a TOML file; the shipped ones are in bridge/stimulus/profiles/)
     settled_mask       integer              status bits meaning at set-point
     tolerance          number               hilgate's own at-set-point band (device units)
     resolution         number, 0.01         set-points are rounded to it and read back within half of it
+
+MODBUS PROFILES (transport = "modbus")
+  Commands are register writes and queries are register reads, TABLE:ADDRESS[:TYPE[:ORDER]][*SCALE][ = VALUE]:
+    holding:0:f32 = {value}    write a set-point (holding registers: FC 6 / 16; coils: FC 5)
+    input:0:f32:CDAB           read a value (any table: coil, discrete, input, holding)
+    input:10                   a status word (TYPE defaults to u16 for registers, bool for coils)
+    holding:4:i16*0.1 = {value}   a scaled integer register: engineering = raw x 0.1
+  An exception response is the device refusing the command (counted in device_errors, as a SCPI error
+  queue); identify, error_query, echo_header, terminator and measure_flag are for SCPI profiles only. Every
+  expression is checked when the profile is loaded.
 
 Every shipped profile was written from the public manual's command list: check it against your unit's
 own manual before use. `hilgate emulate testset --profile NAME` plays any profile's instrument.

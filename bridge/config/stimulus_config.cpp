@@ -94,6 +94,14 @@ StimulusConfig parse_one(const toml::table& t, const std::vector<ParameterConfig
         s.baud = static_cast<int>(get<std::int64_t>(t, "baud").value_or(s.baud));
         s.frame = get<std::string>(t, "frame").value_or(s.frame);
     }
+    if (const toml::node* slave = t.get("slave")) {
+        if (s.profile.transport != stimulus::Transport::modbus)
+            fail_at(*slave, "slave is for Modbus profiles; '" + s.profile.name + "' speaks SCPI");
+        s.slave = static_cast<int>(get<std::int64_t>(t, "slave").value_or(0));
+        if (s.slave < 1 || s.slave > 247) fail_at(*slave, "slave is a Modbus unit id, 1..247");
+    }
+    if (s.profile.transport == stimulus::Transport::modbus && !s.serial.empty() && !t.get("frame"))
+        s.frame = "8E1";  // Modbus RTU's default
     s.rate_hz = get<double>(t, "rate_hz").value_or(s.rate_hz);
     if (!(s.rate_hz > 0 && s.rate_hz <= 1000)) fail_at(*t.get("rate_hz"), "rate_hz is 0..1000 set-points per second");
     s.reconnect_max_s = get<double>(t, "reconnect_max_s").value_or(s.reconnect_max_s);

@@ -31,6 +31,7 @@ struct StimulusConfig {
     std::string serial;  // ... or a serial port / pty
     int baud = 9600;
     std::string frame = "8N1";
+    int slave = 1;  // Modbus profiles: the unit id (1..247)
     double rate_hz = 10;          // set-points per second
     double reconnect_max_s = 5;   // backoff doubles from 0.25 s up to this
     bool verify = true;           // read the set-point back and check the error queue after each command
@@ -42,7 +43,7 @@ struct StimulusConfig {
 // Every key the parser accepts (`hilgate help stimulus` documents each; a test keeps the two together).
 inline constexpr std::string_view kStimulusKeys[] = {"name",    "profile",         "tcp",    "serial",  "baud",
                                                      "frame",   "rate_hz",         "verify", "quantity",
-                                                     "reconnect_max_s"};
+                                                     "reconnect_max_s", "slave"};
 inline constexpr std::string_view kStimulusQuantityKeys[] = {"setpoint", "rate",  "tolerance", "dwell_s",
                                                              "max_wait_s", "truth", "feeds"};
 

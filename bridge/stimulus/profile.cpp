@@ -8,6 +8,7 @@
 #include <toml++/toml.h>
 
 #include "bridge/config/toml_reader.hpp"
+#include "drivers/modbus/register_command.hpp"
 
 namespace hilgate::stimulus {
 
@@ -93,6 +94,43 @@ ProfileQuantity parse_quantity(const toml::table& t) {
     return q;
 }
 
+// A Modbus profile's commands are register expressions: writes where a command goes, reads where a query
+// goes. Each is checked here, at its line, so a run never meets a malformed one.
+void check_register(const toml::node& at, const std::string& text, bool write) {
+    if (text.empty()) return;
+    const auto c = modbus::parse_register_command(fill(text, 0));
+    if (!c) fail_at(at, c.error());
+    if (write && !c->value) fail_at(at, "'" + text + "' is a command: a register write, \"TABLE:ADDRESS = VALUE\"");
+    if (!write && c->value) fail_at(at, "'" + text + "' is a query: a register read, without '= VALUE'");
+}
+
+void check_registers(const toml::table& t, const Profile& p) {
+    for (std::string_view key : {"identify", "error_query", "echo_header", "terminator"})
+        if (t.get(key))
+            fail_at(*t.get(key), "'" + std::string(key) +
+                                     "' is for SCPI profiles: a Modbus device answers each request itself");
+    const auto key = [&](std::string_view k) -> const toml::node& { return t.get(k) ? *t.get(k) : t; };
+    for (const auto& [k, text] : {std::pair{"control", &p.control}, {"measure", &p.measure}, {"hold", &p.hold}})
+        check_register(key(k), *text, true);
+    for (std::string_view list : {"init", "safe"})
+        if (const auto* a = t.get_as<toml::array>(list))
+            for (const auto& e : *a) check_register(e, e.value<std::string>().value_or(""), true);
+    check_register(key("status_query"), p.status_query, false);
+    check_register(key("safe_query"), p.safe_query, false);
+    const auto& qs = *t.get("quantity")->as_array();
+    for (std::size_t i = 0; i < p.quantities.size(); ++i) {
+        const auto& q = p.quantities[i];
+        const auto& qt = *qs[i].as_table();
+        const auto at = [&](std::string_view k) -> const toml::node& { return qt.get(k) ? *qt.get(k) : qt; };
+        if (q.measure_flag) fail_at(at("measure_flag"), "measure_flag is for SCPI replies; a register holds one value");
+        check_register(at("set"), q.set, true);
+        check_register(at("rate"), q.rate, true);
+        check_register(at("set_query"), q.set_query, false);
+        check_register(at("rate_query"), q.rate_query, false);
+        check_register(at("measure"), q.measure, false);
+    }
+}
+
 Profile parse_table(const toml::table& t, const std::string& file) {
     config::check_keys(t, kProfileKeys, "a stimulus profile");
     Profile p;
@@ -104,7 +142,11 @@ Profile parse_table(const toml::table& t, const std::string& file) {
     else if (term == "cr") p.terminator = Terminator::cr;
     else if (term == "crlf") p.terminator = Terminator::crlf;
     else fail_at(*t.get("terminator"), "terminator is \"lf\", \"cr\" or \"crlf\"");
-    p.default_port = static_cast<int>(get<std::int64_t>(t, "default_port").value_or(5025));
+    const auto transport = get<std::string>(t, "transport").value_or("scpi");
+    if (transport == "modbus") p.transport = Transport::modbus;
+    else if (transport != "scpi") fail_at(*t.get("transport"), "transport is \"scpi\" or \"modbus\"");
+    p.default_port = static_cast<int>(
+        get<std::int64_t>(t, "default_port").value_or(p.transport == Transport::modbus ? 502 : 5025));
     if (p.default_port < 1 || p.default_port > 65535) fail_at(*t.get("default_port"), "default_port is 1..65535");
     p.timeout_ms = static_cast<int>(get<std::int64_t>(t, "timeout_ms").value_or(500));
     if (p.timeout_ms < 1 || p.timeout_ms > 60000) fail_at(*t.get("timeout_ms"), "timeout_ms is 1..60000");
@@ -130,6 +172,7 @@ Profile parse_table(const toml::table& t, const std::string& file) {
         for (std::size_t i = 0; i + 1 < p.quantities.size(); ++i)
             if (p.quantities[i].name == added.name) fail_at(q, "quantity '" + added.name + "' is defined twice");
     }
+    if (p.transport == Transport::modbus) check_registers(t, p);
     return p;
 }
 

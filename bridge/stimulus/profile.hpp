@@ -13,6 +13,9 @@
 namespace hilgate::stimulus {
 
 enum class Terminator : std::uint8_t { lf, cr, crlf };
+// How the profile's commands travel: SCPI-style text lines (TCP or serial), or register expressions over
+// Modbus TCP / RTU (bridge/stimulus/modbus_link.hpp).
+enum class Transport : std::uint8_t { scpi, modbus };
 std::string_view to_string(Terminator t);
 std::string_view terminator_text(Terminator t);  // "\n", "\r", "\r\n"
 
@@ -40,8 +43,9 @@ struct ProfileQuantity {
 struct Profile {
     std::string name;
     std::string description;
+    Transport transport = Transport::scpi;
     Terminator terminator = Terminator::lf;
-    int default_port = 5025;
+    int default_port = 5025;  // 502 for Modbus
     int timeout_ms = 500;
     bool echo_header = false;  // replies may start with the command's header (":SENS:PRES 1.23")
     std::string identify;      // "*IDN?" (empty: none)
@@ -59,7 +63,7 @@ struct Profile {
 
 // Every key a profile may have (`hilgate help stimulus` documents each; a test keeps the two together).
 inline constexpr std::string_view kProfileKeys[] = {
-    "name",    "description", "terminator",   "default_port", "timeout_ms", "echo_header",
+    "name",    "description", "transport", "terminator",   "default_port", "timeout_ms", "echo_header",
     "identify", "init",       "control",      "measure",      "hold",       "error_query",
     "status_query", "safe",   "safe_query",   "safe_reply",   "quantity"};
 inline constexpr std::string_view kProfileQuantityKeys[] = {

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "bridge/engine/event_loop.hpp"
+#include "bridge/stimulus/modbus_link.hpp"
 #include "drivers/net/tcp_stream.hpp"
 #include "drivers/sched/placement.hpp"
 #include "drivers/serial/open.hpp"
@@ -52,7 +53,19 @@ void copy_text(std::array<char, 104>& to, std::string_view text) {
     to[n] = '\0';
 }
 
+// A Modbus device's link: the same endpoint keys, with the profile's timeout as the response timeout.
+Result<std::unique_ptr<LineLink>> open_modbus(const config::StimulusConfig& c) {
+    const std::chrono::milliseconds timeout(c.profile.timeout_ms);
+    if (!c.host.empty()) return open_modbus_link(modbus::TcpEndpoint{c.host, c.port}, c.slave, timeout);
+    auto settings = serial::parse_settings(c.baud, c.frame, "none");
+    if (!settings) return tl::unexpected(Error{ErrorKind::link, c.serial + ": " + settings.error()});
+    const char parity = settings->parity == serial::Parity::even ? 'E' : settings->parity == serial::Parity::odd ? 'O' : 'N';
+    return open_modbus_link(modbus::SerialLine{c.serial, c.baud, parity, settings->data_bits, settings->stop_bits},
+                            c.slave, timeout);
+}
+
 Result<std::unique_ptr<LineLink>> open_link(const config::StimulusConfig& c) {
+    if (c.profile.transport == Transport::modbus) return open_modbus(c);
     const auto deadline = serial::Clock::now() + std::chrono::milliseconds(std::max(500, c.profile.timeout_ms * 2));
     tl::expected<std::unique_ptr<serial::ByteStream>, serial::IoError> stream;
     if (!c.host.empty()) {

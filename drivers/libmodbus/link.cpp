@@ -33,4 +33,15 @@ tl::expected<void, std::string> apply_serial_mode(modbus_t* ctx, const Link& lin
     return {};
 }
 
+Failure classify(int err) {
+    if (err > MODBUS_ENOBASE && err <= MODBUS_ENOBASE + MODBUS_EXCEPTION_GATEWAY_TARGET) return Failure::exception;
+    if (err == ETIMEDOUT) return Failure::timeout;
+    if (err == EMBBADCRC) return Failure::crc;
+    if (err == ECONNRESET || err == EPIPE || err == ECONNREFUSED || err == ENOTCONN || err == EBADF || err == EIO)
+        return Failure::link_down;
+    return Failure::other;
+}
+
+int exception_code(int err) { return err - MODBUS_ENOBASE; }
+
 }  // namespace hilgate::modbus

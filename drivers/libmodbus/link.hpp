@@ -1,5 +1,6 @@
 #pragma once
 // Where a Modbus peer is: a TCP endpoint or a serial line (a real port or a pty), as plain settings structs.
+#include <cstdint>
 #include <string>
 #include <variant>
 
@@ -31,5 +32,11 @@ std::string describe(const Link& link);  // "tcp:127.0.0.1:502" or "rtu:/dev/pts
 tl::expected<modbus_t*, std::string> new_context(const Link& link);
 // Applies the RS-485 mode after modbus_connect (it needs the open fd).
 tl::expected<void, std::string> apply_serial_mode(modbus_t* ctx, const Link& link);
+
+// How a failed libmodbus request failed, from its errno: an exception response (the code is errno -
+// MODBUS_ENOBASE), no answer in time, a bad CRC, the link gone (reconnect), or another malformed reply.
+enum class Failure : std::uint8_t { exception, timeout, crc, link_down, other };
+Failure classify(int err);
+int exception_code(int err);  // with Failure::exception: 1 illegal function, 2 illegal data address, ...
 
 }  // namespace hilgate::modbus

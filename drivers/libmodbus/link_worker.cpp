@@ -169,18 +169,19 @@ LinkWorker::Outcome LinkWorker::request(Device& d, const Block& b, std::uint16_t
         return Outcome::ok;
     }
     const int err = errno;
-    if (err > MODBUS_ENOBASE && err <= MODBUS_ENOBASE + MODBUS_EXCEPTION_GATEWAY_TARGET) {
-        exception = static_cast<std::uint8_t>(err - MODBUS_ENOBASE);
-        return Outcome::exception;
-    }
-    if (err == ETIMEDOUT || err == EMBBADCRC) {
-        modbus_flush(ctx_);  // a late answer must not be read as the answer to the next request
-        return err == ETIMEDOUT ? Outcome::timeout : Outcome::crc;
-    }
-    if (err == ECONNRESET || err == EPIPE || err == ECONNREFUSED || err == ENOTCONN || err == EBADF ||
-        err == EIO) {
-        disconnect();
-        return Outcome::link_down;
+    switch (classify(err)) {
+        case Failure::exception:
+            exception = static_cast<std::uint8_t>(exception_code(err));
+            return Outcome::exception;
+        case Failure::timeout:
+        case Failure::crc:
+            modbus_flush(ctx_);  // a late answer must not be read as the answer to the next request
+            return err == ETIMEDOUT ? Outcome::timeout : Outcome::crc;
+        case Failure::link_down:
+            disconnect();
+            return Outcome::link_down;
+        case Failure::other:
+            break;
     }
     modbus_flush(ctx_);
     return Outcome::other;

@@ -71,7 +71,7 @@ measure = "X?"
 
 TEST_CASE("every shipped profile loads, and a profile error names its line") {
     const auto names = shipped_profiles();
-    CHECK(names.size() == 4);
+    CHECK(names.size() == 5);
     for (auto n : names) {
         const Profile p = load_profile(std::string(n));
         CHECK(p.name == n);

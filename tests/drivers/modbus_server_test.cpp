@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "drivers/libmodbus/poller.hpp"
+#include "drivers/libmodbus/register_client.hpp"
 #include "drivers/libmodbus/server.hpp"
 #include "drivers/sched/placement.hpp"
 
@@ -191,4 +192,36 @@ TEST_CASE(
         INFO("realtime_priority " << priority << ", SCHED_FIFO permitted: " << permitted);
         CHECK(poller.counters(*id).realtime == (priority > 0 && permitted));
     }
+}
+
+TEST_CASE("the blocking register client reads and writes entries and classifies each failure") {
+    ModbusServer server(bench_map());
+    REQUIRE(server.start_tcp({.bind = "127.0.0.1", .port = 0}));
+    REQUIRE(server.set("alt_cdab", 1234.5));
+    auto client = RegisterClient::connect(TcpEndpoint{"127.0.0.1", server.tcp_port()}, 1, std::chrono::milliseconds(300));
+    REQUIRE(client);
+    CHECK(client->read(reg("", Table::holding, 2, ValueType::f32, WordOrder::cdab)).value() == 1234.5);
+    // Read in the wrong word order, the same registers are another number: the order is honoured.
+    CHECK(client->read(reg("", Table::holding, 2, ValueType::f32)).value() != 1234.5);
+    REQUIRE(client->write(reg("", Table::holding, 4, ValueType::f32), 42.25));
+    CHECK(server.get("setpoint").value() == 42.25);
+    REQUIRE(client->write(reg("", Table::coil, 0, ValueType::boolean), 1));
+    CHECK(server.get("ready").value() == 1);
+    const auto beyond = client->read(reg("", Table::holding, 6, ValueType::u16));
+    REQUIRE(!beyond);
+    CHECK(beyond.error().kind == Failure::exception);
+    CHECK(beyond.error().message.find("holding:6") != std::string::npos);
+    const auto too_big = client->write(reg("", Table::holding, 4, ValueType::u16), 70000);
+    REQUIRE(!too_big);
+    CHECK(too_big.error().kind == Failure::other);
+    server.set_faults({.no_response = true});
+    const auto silent = client->read(reg("", Table::holding, 0, ValueType::f32));
+    REQUIRE(!silent);
+    CHECK(silent.error().kind == Failure::timeout);
+    server.set_faults({});
+    CHECK(client->read(reg("", Table::holding, 2, ValueType::f32, WordOrder::cdab)).value() == 1234.5);
+    server.stop();
+    const auto gone = RegisterClient::connect(TcpEndpoint{"127.0.0.1", server.tcp_port()}, 1, std::chrono::milliseconds(300));
+    REQUIRE(!gone);
+    CHECK(gone.error().kind == Failure::link_down);
 }
