@@ -18,8 +18,15 @@ def oadev_octave(y, tau0):
 
 
 y = np.random.default_rng(7).normal(0, 1, 3_600_000)
-best = min((lambda t0: (oadev_octave(y, 0.01), time.perf_counter() - t0)[1])(time.perf_counter()) for _ in range(5))
-print(f"numpy oadev, 3.6 M samples, octave grid: {best * 1000:.0f} ms (best of 5)")
+wall, cpu = [], []
+for _ in range(5):
+    w0, c0 = time.perf_counter(), time.process_time()
+    oadev_octave(y, 0.01)
+    wall.append(time.perf_counter() - w0)
+    cpu.append(time.process_time() - c0)
+# CPU time as well as wall: on a loaded machine the wall time is mostly waiting, and Google Benchmark prints both.
+print(f"numpy oadev, 3.6 M samples, octave grid: {min(wall) * 1000:.0f} ms wall, {min(cpu) * 1000:.0f} ms CPU "
+      "(best of 5)")
 if len(sys.argv) > 1:
     subprocess.run([f"{sys.argv[1]}/bench/bench_identify_adev", "--benchmark_repetitions=5",
                     "--benchmark_report_aggregates_only=true"], check=True)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace hilgate::identify {
@@ -77,6 +78,46 @@ std::vector<double> local_slopes(std::span<const AllanPoint> pts) {
     return s;
 }
 
+// Neumaier's compensated sum: the rounding error of each add is carried, so the sum of millions of terms is
+// as good as if it were kept exactly and rounded once.
+struct CompensatedSum {
+    double sum = 0, carry = 0;
+    void add(double v) {
+        const double t = sum + v;
+        carry += std::abs(sum) >= std::abs(v) ? (sum - t) + v : (v - t) + sum;
+        sum = t;
+    }
+    double value() const { return sum + carry; }
+};
+
+// Partial sums of (x[k+2m] - 2 x[k+m] + x[k])^2 in two-lane vectors (GCC / clang vector extensions, SSE2 on
+// x86-64): one running sum is a chain of dependent adds that its latency bounds; four lanes overlap.
+struct Partial {
+    using V2 = double __attribute__((vector_size(16)));
+    V2 lo = {0, 0}, hi = {0, 0};
+    double tail = 0;
+    static V2 load(const double* p) {
+        V2 v;
+        std::memcpy(&v, p, sizeof v);
+        return v;
+    }
+    void add(const double* a, std::size_t m, std::size_t from, std::size_t to) {
+        const V2 two = {2, 2};
+        std::size_t k = from;
+        for (; k + 4 <= to; k += 4) {
+            const V2 d0 = load(a + k + 2 * m) - two * load(a + k + m) + load(a + k);
+            const V2 d1 = load(a + k + 2 + 2 * m) - two * load(a + k + 2 + m) + load(a + k + 2);
+            lo += d0 * d0;
+            hi += d1 * d1;
+        }
+        for (; k < to; ++k) {
+            const double d = a[k + 2 * m] - 2 * a[k + m] + a[k];
+            tail += d * d;
+        }
+    }
+    double total() const { return ((lo[0] + lo[1]) + (hi[0] + hi[1])) + tail; }
+};
+
 AllanTerm term_at(const LineFit& f, double slope, double read_tau, double factor) {
     const double adev = std::pow(10.0, f.log_c + slope * std::log10(read_tau));
     return {adev * factor, read_tau, adev, f.from, f.to};
@@ -98,28 +139,34 @@ std::vector<AllanPoint> overlapping_adev(std::span<const double> y, double tau0_
     const std::size_t count = y.size();
     std::vector<AllanPoint> out;
     if (count < 2 || !(tau0_s > 0)) return out;
-    long double mean = 0;
-    for (double v : y) mean += v;
-    mean /= static_cast<long double>(count);
-    // Phase of the mean-removed series, summed in extended precision so short-tau differences do not cancel.
+    CompensatedSum total;
+    for (double v : y) total.add(v);
+    const double mean = total.value() / static_cast<double>(count);
+    // Phase of the mean-removed series, summed with compensation so short-tau differences do not cancel (as
+    // exact as long double here, and several times faster than x87 arithmetic).
     std::vector<double> x(count + 1);
-    long double acc = 0;
+    CompensatedSum phase;
     x[0] = 0;
     for (std::size_t k = 0; k < count; ++k) {
-        acc += (static_cast<long double>(y[k]) - mean) * tau0_s;
-        x[k + 1] = static_cast<double>(acc);
+        phase.add((y[k] - mean) * tau0_s);
+        x[k + 1] = phase.value();
     }
     const std::size_t phases = count + 1;
-    for (std::size_t m = 1; 2 * m <= count; m *= 2) {
-        const std::size_t terms = phases - 2 * m;
-        double sum = 0;
-        const double* a = x.data();
-        for (std::size_t k = 0; k < terms; ++k) {
-            const double d = a[k + 2 * m] - 2 * a[k + m] + a[k];
-            sum += d * d;
-        }
+    std::vector<std::size_t> ms;
+    for (std::size_t m = 1; 2 * m <= count; m *= 2) ms.push_back(m);
+    // Sum of squared second differences at each m. Short m run together block by block, so each block of x
+    // is read from memory once for all of them (it stays in cache while they use it); long m take a pass each.
+    std::vector<Partial> sums(ms.size());
+    constexpr std::size_t kBlock = 8192, kShortM = 65536;
+    for (std::size_t b = 0; b < phases; b += kBlock)
+        for (std::size_t i = 0; i < ms.size() && ms[i] <= kShortM; ++i)
+            sums[i].add(x.data(), ms[i], b, std::min(b + kBlock, phases - 2 * ms[i]));
+    for (std::size_t i = 0; i < ms.size(); ++i)
+        if (ms[i] > kShortM) sums[i].add(x.data(), ms[i], 0, phases - 2 * ms[i]);
+    for (std::size_t i = 0; i < ms.size(); ++i) {
+        const std::size_t m = ms[i], terms = phases - 2 * m;
         const double tau = static_cast<double>(m) * tau0_s;
-        const double adev = std::sqrt(sum / (2 * tau * tau * static_cast<double>(terms)));
+        const double adev = std::sqrt(sums[i].total() / (2 * tau * tau * static_cast<double>(terms)));
         const double clusters = static_cast<double>(count) / static_cast<double>(m);
         const double edf = std::max(clusters - 1, 1.0);
         out.push_back({tau, adev, adev * std::sqrt(edf / chi_squared_quantile(0.975, edf)),
