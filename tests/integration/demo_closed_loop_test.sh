@@ -25,17 +25,21 @@ live, rep = sqlite3.connect(sys.argv[1]), sqlite3.connect(sys.argv[2])
 kinds = dict(live.execute("SELECT kind, count(*) FROM stimulus GROUP BY kind"))
 assert kinds.get("command", 0) > 1000 and kinds.get("reply", 0) > 1000 and kinds.get("readback", 0) > 500, kinds
 assert any(t.startswith("running") for (t,) in live.execute("SELECT text FROM stimulus WHERE kind = 'state'"))
-# During the leak the test set is far from its set-point ...
-gap = live.execute("SELECT max(abs(actual - commanded)) FROM stimulus WHERE kind = 'readback' AND quantity = "
-                   "'altitude' AND t_s BETWEEN 125 AND 145").fetchone()[0]
-assert gap > 200, gap
+# During the leak the test set is far from its set-point (device units, ft). When that happens in run time
+# depends on how fast the run went (the test set's clock is the wall clock x 4): the window is read from the
+# record, not assumed.
+far = [t for (t,) in live.execute("SELECT t_s FROM stimulus WHERE kind = 'readback' AND quantity = 'altitude' AND "
+                                  "abs(actual - commanded) > 200 ORDER BY t_s")]
+assert len(far) >= 10, f"the leak left {len(far)} readbacks far from the set-point"
+lo, hi = far[0], far[-1]
 # ... and the replayed references follow what it applied, not the profile: the ADC stays within metres of them.
 p = rep.execute("SELECT idx FROM parameters WHERE name = 'pressure_altitude'").fetchone()[0]
-worst = rep.execute("SELECT max(abs(measured - expected)) FROM samples WHERE parameter = ? AND silent = 0 AND "
-                    "t_capture_s BETWEEN 125 AND 145", (p,)).fetchone()[0]
-assert worst < 60, worst
+worst, n = rep.execute("SELECT max(abs(measured - expected)), count(*) FROM samples WHERE parameter = ? AND "
+                       "silent = 0 AND t_capture_s BETWEEN ? AND ?", (p, lo, hi)).fetchone()
+assert n > 20 and worst < 60, (n, worst, lo, hi)
+gap = len(far)
 paused = rep.execute("SELECT count(*) FROM samples WHERE parameter = ? AND reasons & 128", (p,)).fetchone()[0]
 assert paused > 50, paused
-print("stimulus record ok: gap", round(gap), "m, replayed residual <", round(worst, 1), "m,", paused, "paused")
+print(f"stimulus record ok: leak {lo:.0f}-{hi:.0f} s ({gap} readbacks > 200 ft off), replayed residual < {worst:.1f} m over {n} samples, {paused} paused")
 PY
 echo "demo_closed_loop_test: passed"
