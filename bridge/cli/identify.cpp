@@ -116,7 +116,8 @@ SYNOPSIS
 DESCRIPTION
   INPUT is a `hilgate simulate` CSV (truth.* and <sensor>.<output> columns), a plain CSV t_s,value[,truth]
   (--column, --truth-column), or a record RUN.db (its measured samples, resampled to an even grid; the truth
-  is rebuilt from the configuration the record keeps). Each output is identified against its truth:
+  is rebuilt from the configuration the record keeps, and in a closed-loop record the stimulus devices'
+  recorded readbacks, interpolated, replace what they were commanded). Each output is identified against its truth:
   - dynamics: an ARX model (first-order lag T, or second order omega and zeta, and a pure delay) by least
     squares refined with instrumental variables, z-poles mapped to s, with 95 % intervals (delta method,
     inflated for coloured residuals) and the fit (100 (1 - |y - model| / |y - mean|)). Where the truth steps
@@ -175,8 +176,8 @@ EXAMPLES
   hilgate identify unit.csv --sensor unit --truth-column reference --order 1
 
 EXIT STATUS
-  0 identified, no FAIL grade; 1 a grade is FAIL; 2 bad input: no truth (a record run on stimulus readbacks,
-  a CSV without a truth column), a constant signal, a NaN or non-numeric cell, fewer than 200 samples,
+  0 identified, no FAIL grade; 1 a grade is FAIL; 2 bad input: no truth (a closed-loop record without its
+  stimulus readbacks, a CSV without a truth column), a constant signal, a NaN or non-numeric cell, fewer than 200 samples,
   uneven rows
 )";
 }

@@ -5,9 +5,12 @@
 #include <toml++/toml.h>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
+#include "bridge/config/bridge_config.hpp"
 #include "bridge/record/sqlite_db.hpp"
+#include "bridge/replay/recording.hpp"
 
 namespace hilgate::identify {
 namespace {
@@ -43,6 +46,47 @@ std::string config_text(record::Database& db, const std::string& path) {
     return text;
 }
 
+// The readbacks of every stimulus quantity that was the truth, by bench quantity.
+std::vector<BenchSeries> bench_readbacks(record::Database& db, const std::string& path) {
+    const auto info = replay::read_info(db);
+    const std::string source = info.config_path.empty() ? "<config recorded in " + path + ">" : info.config_path;
+    const auto config = config::parse_bridge_config(toml::parse(info.config_text, std::string_view(source)), source);
+    std::map<std::pair<std::string, std::string>, std::size_t> series_of;
+    std::vector<BenchSeries> out;
+    for (const auto& s : config.stimuli)
+        for (const auto& q : s.quantities) {
+            models::BenchQuantity truth{};
+            if (!q.readback_is_truth || !models::parse_bench_quantity(q.setpoint, truth)) continue;
+            series_of[{s.name, s.profile.quantities[q.profile_index].name}] = out.size();
+            out.push_back({truth, {}, {}});
+        }
+    if (db.has_table("stimulus"))
+        for (auto q = db.prepare("SELECT t_s, device, quantity, actual FROM stimulus WHERE kind = 'readback' AND "
+                                 "actual IS NOT NULL ORDER BY t_s, rowid");
+             q.step();)
+            if (const auto it = series_of.find({q.text(1), q.text(2)}); it != series_of.end()) {
+                out[it->second].t.push_back(q.real(0));
+                out[it->second].value.push_back(q.real(3));
+            }
+    for (const auto& b : out)
+        if (b.t.size() < 2)
+            throw std::invalid_argument("record without truth: " + path +
+                                        " ran on [[stimulus]] readbacks and keeps too few of them");
+    return out;
+}
+
+// A readback series at t: linear between readbacks (heading across north the short way), held after the last.
+std::optional<double> bench_at(const BenchSeries& b, double t) {
+    if (t < b.t.front()) return std::nullopt;  // before the first readback the run used the commanded truth
+    const auto hi = std::upper_bound(b.t.begin(), b.t.end(), t);
+    if (hi == b.t.end()) return b.value.back();
+    const std::size_t j = static_cast<std::size_t>(hi - b.t.begin());
+    const double span = b.t[j] - b.t[j - 1];
+    double change = b.value[j] - b.value[j - 1];
+    if (b.quantity == models::BenchQuantity::heading_deg) change -= 360.0 * std::round(change / 360.0);
+    return b.value[j - 1] + (span > 0 ? (t - b.t[j - 1]) / span : 0.0) * change;
+}
+
 }  // namespace
 
 RecordSeries read_record(const std::string& path, const std::string& sensor, const std::string& output) {
@@ -50,10 +94,8 @@ RecordSeries read_record(const std::string& path, const std::string& sensor, con
     try {
         record::Database db(path, record::Database::Mode::read_only);
         const toml::table root = toml::parse(config_text(db, path), path);
-        if (root.contains("stimulus"))
-            throw std::invalid_argument("record without truth: " + path +
-                                        " ran on [[stimulus]] readbacks, which the record does not keep");
         rec.config = config::parse_model_config(root, path);
+        if (root.contains("stimulus")) rec.bench = bench_readbacks(db, path);
         auto params = db.prepare("SELECT idx, model FROM parameters WHERE sensor = ? ORDER BY idx");
         params.bind(1, std::string_view(sensor));
         const std::string sql = fmt::format(
@@ -95,8 +137,14 @@ std::vector<double> rec_truth(RecordSeries& rec, const ChannelSpec& spec, const 
                         spec.sensor, spec.output));
     std::vector<double> u;
     u.reserve(t.size());
+    std::vector<models::BenchValue> applied;
     for (double time : t) {
-        const auto v = models::truth_value(rec.truth->at(time), spec.keys->truth);
+        models::TruthState state = rec.truth->at(time);
+        applied.clear();
+        for (const auto& b : rec.bench)
+            if (const auto v = bench_at(b, time)) applied.push_back({b.quantity, *v});
+        if (!applied.empty()) models::apply_bench_truth(state, applied);
+        const auto v = models::truth_value(state, spec.keys->truth);
         if (!v)
             throw std::invalid_argument("record without truth: no truth quantity " +
                                         std::string(spec.keys->truth));

@@ -25,11 +25,11 @@ live, rep = sqlite3.connect(sys.argv[1]), sqlite3.connect(sys.argv[2])
 kinds = dict(live.execute("SELECT kind, count(*) FROM stimulus GROUP BY kind"))
 assert kinds.get("command", 0) > 1000 and kinds.get("reply", 0) > 1000 and kinds.get("readback", 0) > 500, kinds
 assert any(t.startswith("running") for (t,) in live.execute("SELECT text FROM stimulus WHERE kind = 'state'"))
-# During the leak the test set is far from its set-point (device units, ft). When that happens in run time
+# During the leak the test set is far from its set-point (the record keeps SI: m). When that happens in run time
 # depends on how fast the run went (the test set's clock is the wall clock x 4): the window is read from the
 # record, not assumed.
 far = [t for (t,) in live.execute("SELECT t_s FROM stimulus WHERE kind = 'readback' AND quantity = 'altitude' AND "
-                                  "abs(actual - commanded) > 200 ORDER BY t_s")]
+                                  "abs(actual - commanded) > 200 ORDER BY t_s")]  # m
 assert len(far) >= 10, f"the leak left {len(far)} readbacks far from the set-point"
 lo, hi = far[0], far[-1]
 # ... and the replayed references follow what it applied, not the profile: the ADC stays within metres of them.
@@ -40,6 +40,24 @@ assert n > 20 and worst < 60, (n, worst, lo, hi)
 gap = len(far)
 paused = rep.execute("SELECT count(*) FROM samples WHERE parameter = ? AND reasons & 128", (p,)).fetchone()[0]
 assert paused > 50, paused
-print(f"stimulus record ok: leak {lo:.0f}-{hi:.0f} s ({gap} readbacks > 200 ft off), replayed residual < {worst:.1f} m over {n} samples, {paused} paused")
+print(f"stimulus record ok: leak {lo:.0f}-{hi:.0f} s ({gap} readbacks > 200 m off), replayed residual < {worst:.1f} m over {n} samples, {paused} paused")
 PY
+# identify takes a closed-loop record's truth from its readbacks: the ADC against what the test set applied
+# (leak included) fits; the same record without its readbacks has no truth to offer.
+t0=$EPOCHREALTIME
+"$HILGATE" identify "$dir/cl.db" --sensor adc --output pressure_altitude_m --json >"$dir/id.json" 2>"$dir/id.err" ||
+    [ $? -eq 1 ] || { out=$dir/id.err; fail "identify of the closed-loop record"; }
+echo "identify of the closed-loop record: $(awk "BEGIN { printf \"%.2f\", $EPOCHREALTIME - $t0 }") s"
+/usr/bin/python3 - "$dir/id.json" <<'PY' || fail "identify against the readbacks"
+import json, sys
+o = json.load(open(sys.argv[1]), parse_constant=lambda c: sys.exit("non-finite " + c))["outputs"][0]
+fit, bias, gm = o["dynamics"]["fit_percent"], o["errors"]["bias"]["value"], o["errors"]["gauss_markov"]
+# Against the commanded truth the 30 s leak (hundreds of metres) would be the error; against the readbacks it is not.
+assert fit > 90 and abs(bias) < 20 and (gm is None or gm["sigma"]["value"] < 20), (fit, bias, gm)
+print(f"identify: fit {fit:.1f} %, bias {bias:.2f} m against the readbacks")
+PY
+cp "$dir/cl.db" "$dir/nostim.db"
+/usr/bin/python3 -c "import sqlite3, sys; d = sqlite3.connect(sys.argv[1]); d.execute('DELETE FROM stimulus'); d.commit()" "$dir/nostim.db"
+rc=0; "$HILGATE" identify "$dir/nostim.db" --sensor adc >/dev/null 2>"$dir/id.err" || rc=$?
+[ $rc -eq 2 ] && grep -q 'ran on \[\[stimulus\]\] readbacks and keeps too few' "$dir/id.err" || { out=$dir/id.err; fail "identify without readbacks: rc $rc"; }
 echo "demo_closed_loop_test: passed"
