@@ -133,8 +133,15 @@ std::string grade_table(const OutputReport& r) {
 
 }  // namespace
 
+std::string_view section_style() {
+    return ".identify table{border-collapse:collapse;margin:1em 0}.identify td,.identify th{border:1px solid #ccc;"
+           "padding:2px 8px}.identify .PASS td:first-child{background:#cfc}.identify .MARGINAL td:first-child{"
+           "background:#ffc}.identify .FAIL td:first-child{background:#fcc}.identify .warn{color:#a60;"
+           "background:none}";
+}
+
 std::string html_section(const OutputReport& r) {
-    std::string s = fmt::format("<section><h2>{}.{}</h2><p>{} samples every {:g} s{}</p>",
+    std::string s = fmt::format("<section class=\"identify\"><h2>{}.{}</h2><p>{} samples every {:g} s{}</p>",
                                 escape(r.spec.sensor), escape(r.spec.output), r.samples, r.ts,
                                 r.spec.type.empty() ? "" : ", type " + escape(r.spec.type));
     s += grade_table(r) + quantity_table(r);
@@ -147,10 +154,8 @@ std::string html_section(const OutputReport& r) {
 std::string html_report(const std::string& input, const std::vector<OutputReport>& reports) {
     std::string s =
         "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>hilgate identify: " + escape(input) +
-        "</title><style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;margin:"
-        "1em 0}td,th{border:1px solid #ccc;padding:2px 8px}.PASS td:first-child{background:#cfc}"
-        ".MARGINAL td:first-child{background:#ffc}.FAIL td:first-child{background:#fcc}"
-        ".warn{color:#a60}</style></head><body><h1>hilgate identify: " +
+        "</title><style>body{font-family:sans-serif;margin:2em}" + std::string(section_style()) +
+        "</style></head><body><h1>hilgate identify: " +
         escape(input) + "</h1>";
     for (const auto& r : reports) s += html_section(r);
     return s + "</body></html>\n";

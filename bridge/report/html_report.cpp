@@ -201,7 +201,7 @@ constexpr std::string_view kLegend =
 
 }  // namespace
 
-std::string html_report(const RunData& run, const ReportOptions& options) {
+std::string html_report(const RunData& run, const ReportOptions& options, std::string_view appendix) {
     std::string s =
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>hilgate report: " +
         escape(run.meta_or("bench", "?")) + "</title><style>" + std::string(kStyle) +
@@ -209,6 +209,7 @@ std::string html_report(const RunData& run, const ReportOptions& options) {
     s += header(run) + faults_table(run) + budget_table(run, options) + counters_table(run) + stimulus_section(run);
     s += "<h2>Parameters</h2>\n" + std::string(kLegend) + "\n";
     for (const auto& p : run.parameters) s += parameter_section(run, p);
+    s += appendix;
     s += "<h2>Configuration</h2>\n<details><summary>the configuration of this run</summary><pre>" +
          escape(run.config_text) + "</pre></details>\n";
     s += "<p id=\"render-check\">script did not run</p>\n<script>" + std::string(kScript) +

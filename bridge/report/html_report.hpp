@@ -3,12 +3,14 @@
 // script, no external URL: it opens offline) and a JSON summary with the same verdicts for machines.
 #include <nlohmann/json_fwd.hpp>
 #include <string>
+#include <string_view>
 
 #include "bridge/report/run_data.hpp"
 
 namespace hilgate::report {
 
-std::string html_report(const RunData& run, const ReportOptions& options);
+// `appendix`: more sections (the identification of sensors), placed before the configuration.
+std::string html_report(const RunData& run, const ReportOptions& options, std::string_view appendix = {});
 nlohmann::json json_summary(const RunData& run, const ReportOptions& options);
 
 // Per sensor ("adc"): passed when every parameter it is the reference of passed.

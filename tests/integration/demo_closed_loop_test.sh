@@ -56,6 +56,9 @@ fit, bias, gm = o["dynamics"]["fit_percent"], o["errors"]["bias"]["value"], o["e
 assert fit > 90 and abs(bias) < 20 and (gm is None or gm["sigma"]["value"] < 20), (fit, bias, gm)
 print(f"identify: fit {fit:.1f} %, bias {bias:.2f} m against the readbacks")
 PY
+"$HILGATE" report "$dir/cl.db" --identify adc --out "$dir/idr.html" >"$dir/idr.out" 2>&1 || { out=$dir/idr.out; fail "report --identify"; }
+grep -q '<h2>Identification</h2>' "$dir/idr.html" && grep -q 'Allan deviation' "$dir/idr.html" || fail "no identification in the report"
+/usr/bin/python3 -c "import json, sys; j = json.load(open(sys.argv[1])); assert [o['output'] for o in j['identify']] == ['cas_mps', 'pressure_altitude_m'], j.get('identify')" "$dir/idr.json" || fail "no identification in the report's JSON"
 cp "$dir/cl.db" "$dir/nostim.db"
 /usr/bin/python3 -c "import sqlite3, sys; d = sqlite3.connect(sys.argv[1]); d.execute('DELETE FROM stimulus'); d.commit()" "$dir/nostim.db"
 rc=0; "$HILGATE" identify "$dir/nostim.db" --sensor adc >/dev/null 2>"$dir/id.err" || rc=$?
