@@ -1,7 +1,7 @@
 """hilgate identify end to end: parameters drawn at random (seed printed; IDENTIFY_SEED repeats a draw) are
 recovered from `hilgate simulate` runs on truths made here (steps, a ramp, a long still segment); the Allan
 deviation matches an independent numpy estimator written from the IEEE definition to 1e-9; grading names the
-parameter out of the seed's range; bad inputs exit 2 with a message, and no JSON ever holds a NaN."""
+parameter out of the seed's range; the emitted model's sigma is honest against the data it came from; bad inputs exit 2 with a message, and no JSON ever holds a NaN."""
 import json
 import os
 import random
@@ -148,6 +148,37 @@ def adev_matches_numpy(tmp):
     check(worst < 1e-9, f"ADEV within 1e-9 of numpy at every tau (worst {worst:.2e})")
 
 
+def emitted_model_is_honest(tmp):
+    """--out's [[sensor]] block, put into the bench, gives a reference whose sigma fits the unit's own data: the
+    unit's errors in the emitted model's sigmas have an RMS near 1, where the default model's are far off."""
+    write_truth(f"{tmp}/honest-truth.csv", 4000, 20)
+    head = '[truth]\nsource = "csv"\nfile = "honest-truth.csv"\n'
+    with open(f"{tmp}/unit.toml", "w") as f:
+        f.write(head + '[[sensor]]\nname = "baro"\ntype = "baro_altimeter"\ntime_constant_s = 0.6\n'
+                "time_constant_pressure_exponent = 0\nbias_sigma_m = 0\nsigma_h0_m = 1.5\nsigma_a_m_per_km = 0\n"
+                "sigma_b_m_per_km2 = 0\nmarkov_sigma_m = 2.5\nmarkov_tau_s = 40\n")
+    with open(f"{tmp}/default.toml", "w") as f:
+        f.write(head + '[[sensor]]\nname = "baro"\ntype = "baro_altimeter"\n')
+    run("simulate", f"{tmp}/unit.toml", "--duration", "4000", "--rate", "20", "--out", f"{tmp}/unit.csv", "--quiet")
+    run("identify", f"{tmp}/unit.csv", "--sensor", "baro", "--config", f"{tmp}/default.toml", "--out",
+        f"{tmp}/model.toml")
+    with open(f"{tmp}/emitted.toml", "w") as f:
+        f.write(head + open(f"{tmp}/model.toml").read())
+
+    def nrms(config):
+        r = run("simulate", config, "--duration", "4000", "--rate", "20", "--out", f"{config}.csv", "--quiet",
+                "--reference")
+        check(r.returncode == 0, "simulate --reference " + r.stderr.strip())
+        unit = np.genfromtxt(f"{tmp}/unit.csv", delimiter=",", names=True)
+        ref = np.genfromtxt(f"{config}.csv", delimiter=",", names=True)
+        z = (unit["baroaltitude_m"] - ref["baroaltitude_mexpected"]) / ref["baroaltitude_msigma"]
+        return float(np.sqrt(np.mean(z * z)))
+
+    emitted, default = nrms(f"{tmp}/emitted.toml"), nrms(f"{tmp}/default.toml")
+    check(0.6 < emitted < 1.4 and abs(emitted - 1) < abs(default - 1),
+          f"the emitted model's sigma is honest: RMS of error/sigma {emitted:.2f} (the default model's {default:.2f})")
+
+
 def bad_inputs(tmp):
     def expect_2(args, words, what):
         r = run("identify", *args)
@@ -185,6 +216,7 @@ with tempfile.TemporaryDirectory(prefix="hilgate-identify-") as tmp:
     baro_recovery(tmp)
     grading_fails_outside_the_seed(tmp)
     adev_matches_numpy(tmp)
+    emitted_model_is_honest(tmp)
     bad_inputs(tmp)
 
 print(f"{len(failures)} failure(s)")
