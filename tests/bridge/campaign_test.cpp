@@ -168,3 +168,72 @@ start_s = [15, 60]
     CHECK(r2.rows[0].passed == r.rows[0].passed);
     CHECK(r2.rows[1].ttd_s == r.rows[1].ttd_s);
 }
+
+TEST_CASE("the minimum-detectable search lands within its resolution on the threshold the gate and sigma give") {
+    record::test::TempDir dir;
+    // A barometric altimeter with (almost) nothing but the 1-ft quantisation of its ARINC-429 label as error,
+    // on the ground: its altitude is constant, so is its quantisation error e0 (|e0| <= LSB / 2). A bias b is
+    // rejected on every sample once |b + e0| > k sigma, and confirmed 0.5 s later: the threshold is
+    // k sigma - e0, with sigma the reference's (the white noise and LSB^2 / 12).
+    dir.write("bench.toml", R"([bench]
+name = "threshold"
+duration_s = 40
+speed = 20
+[truth]
+source = "profile"
+[[truth.segment]]
+kind = "taxi"
+duration_s = 60
+speed_mps = 5
+[[bus]]
+name = "adc-429"
+kind = "a429"
+pty = ")" + dir.path + R"(/a429-adc"
+framing = "cobs"
+emulate = true
+[[sensor]]
+name = "baro"
+type = "baro_altimeter"
+bias_sigma_m = 0
+sigma_h0_m = 0.01
+sigma_a_m_per_km = 0
+sigma_b_m_per_km2 = 0
+markov_sigma_m = 0
+[[parameter]]
+name = "baro_altitude"
+model = "baro.altitude_m"
+source = { bus = "adc-429", label = "204", equipment = "adc" }
+)");
+    const auto path = dir.write("campaign.toml", R"(include = ["bench.toml"]
+[campaign]
+seeds = [1, 2]
+[[search]]
+target = "baro.altitude_m"
+type = "bias"
+from = 0.02
+to = 2.0
+resolution = 0.01
+within_s = 5
+start_s = 10
+for_s = 10
+)");
+    const auto c = campaign::load_campaign(path);
+    campaign::RunControl control;
+    control.jobs = 1;
+    const auto r = campaign::run_campaign(c, control);
+    REQUIRE(r.searches.size() == 1);
+    const auto& s = r.searches[0];
+    REQUIRE(s.min_detectable);
+    const double lsb = 0.3048, k = 5.0, sigma = std::sqrt(0.01 * 0.01 + lsb * lsb / 12);
+    const double noise = 3 * 0.01;  // three sigma of the white noise moves the edge a little per seed
+    MESSAGE("minimum detectable " << *s.min_detectable << " m in [" << s.lower << ", " << s.upper
+                                  << "], k sigma = " << k * sigma << " m");
+    CHECK(*s.min_detectable > k * sigma - lsb / 2 - noise - 0.01);
+    CHECK(*s.min_detectable < k * sigma + lsb / 2 + noise + 0.01);
+    CHECK(s.upper - s.lower <= 0.01 + 1e-9);
+    // Monotonic around it: every probe below the interval was missed, every one at or above it detected.
+    for (const auto& p : s.probes) {
+        if (p.magnitude <= s.lower) CHECK(p.p_detect < 1.0);
+        if (p.magnitude >= s.upper) CHECK(p.p_detect == 1.0);
+    }
+}
