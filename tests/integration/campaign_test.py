@@ -1,13 +1,17 @@
 """hilgate campaign end to end: the example campaign on the demo bench (5 fault types x 3 magnitudes x 3
 seeds + one minimum-detectable search), its JUnit read by a real consumer (Debian's python3-junitparser):
 counts, names, no failures; JSON and SQLite with every cell; a cell whose acceptance cannot be met fails with
-its message (exit 1); a bad campaign file is exit 2 at file:line."""
+its message (exit 1); a bad campaign file is exit 2 at file:line; Ctrl-C writes what is done, --resume
+continues, and a terminal shows a progress bar with an ETA."""
 import json
 import os
+import select
+import signal
 import sqlite3
 import subprocess
 import sys
 import tempfile
+import time
 
 from junitparser import JUnitXml, Failure, Skipped, Error
 
@@ -79,7 +83,56 @@ def unmet(tmp):
     assert code == 2 and f"{bad}:3:" in out, out
 
 
+def interrupted_and_resumed(tmp):
+    """Ctrl-C (SIGINT) after a few cells writes what is done and exits 1 saying so; --resume judges only the
+    cells the journal does not hold and ends with the whole campaign. On a terminal the progress bar has an
+    ETA."""
+    out = os.path.join(tmp, "interrupted")
+    journal = os.path.join(out, "cells.jsonl")
+    master, slave = os.openpty()  # stderr on a terminal: the progress bar is drawn
+    p = subprocess.Popen([HILGATE, "campaign", EXAMPLE, "--out", out, "-j", "1"], stdout=subprocess.PIPE,
+                         stderr=slave, text=True)
+    os.close(slave)
+    bar = b""
+    deadline = time.monotonic() + 240
+    while time.monotonic() < deadline:
+        ready, _, _ = select.select([master], [], [], 0.2)
+        if ready:
+            bar += os.read(master, 4096)
+        if os.path.exists(journal) and sum(1 for _ in open(journal)) >= 3:
+            break
+    p.send_signal(signal.SIGINT)
+    stdout, _ = p.communicate(timeout=120)
+    while select.select([master], [], [], 0.1)[0]:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        bar += chunk
+    os.close(master)
+    done = sum(1 for _ in open(journal))
+    assert p.returncode == 1 and "interrupted: --resume continues" in stdout, (p.returncode, stdout)
+    assert 3 <= done < 45, done
+    assert b"ETA" in bar and b"cells" in bar, bar[-300:]
+    _, partial = cases(os.path.join(out, "junit.xml"))
+    assert len(partial) >= done, (len(partial), done)
+    code, text = run("campaign", EXAMPLE, "--out", out, "-j", "2", "--resume", "--no-progress")
+    assert code == 0, text
+    ids = [json.loads(line)["id"] for line in open(journal)]
+    judged_again = len(ids) - done
+    _, all_cases = cases(os.path.join(out, "junit.xml"))
+    assert len(all_cases) == 46 and not any(c.result for _, c in all_cases), len(all_cases)
+    # The resumed run judged the rest only: together the two journals hold each cell (and search probe) of an
+    # uninterrupted run once.
+    full = sorted(json.loads(line)["id"] for line in open(os.path.join(tmp, "cells.jsonl")))
+    assert sorted(ids) == full, (len(ids), len(full))
+    print(f"interrupted after {done} cells, resumed: {judged_again} more judged, 46 test cases passed")
+
+
 with tempfile.TemporaryDirectory() as tmp:
     unmet(tmp)
     example(tmp)
+    interrupted_and_resumed(tmp)
 print("campaign: OK")
