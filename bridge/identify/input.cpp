@@ -187,12 +187,22 @@ LoadedInput load_input(const InputOptions& o) {
         if (o.config.empty()) apply_sensor_config(rec.config, o.sensor, out, o.path);
         for (auto& [output, columns] : rec.outputs) {
             Channel ch{spec_for(o, out, output), {}};
-            std::vector<double> u = rec_truth(rec, ch.spec, columns.t);
+            std::vector<double> u;
+            try {
+                u = rec_truth(rec, ch.spec, columns.t);
+            } catch (const std::invalid_argument& e) {
+                if (!o.output.empty()) throw;  // the one output asked for
+                out.warnings.push_back(std::string(e.what()) + ": skipped");
+                continue;
+            }
             const double offset = truth_offset(ch.spec);
             for (double& v : u) v -= offset;
             ch.series = series_from(columns.t, columns.y, u, o.sensor + "." + output, out.warnings);
             out.channels.push_back(std::move(ch));
         }
+        if (out.channels.empty())
+            throw std::invalid_argument(fmt::format("record without truth for any output of {}: {}", o.sensor,
+                                                    out.warnings.empty() ? "" : out.warnings.front()));
         return out;
     }
     load_csv(o, out);

@@ -130,7 +130,9 @@ RecordSeries read_record(const std::string& path, const std::string& sensor, con
 }
 
 std::vector<double> rec_truth(RecordSeries& rec, const ChannelSpec& spec, const std::vector<double>& t) {
-    if (!spec.keys || spec.keys->truth.empty())
+    // The output's truth quantity, or the truth quantity of the output's own name (as a CSV's truth.<output>).
+    const std::string_view key = spec.keys && !spec.keys->truth.empty() ? spec.keys->truth : spec.output;
+    if (!models::truth_value(rec.truth->at(t.empty() ? 0.0 : t.front()), key))
         throw std::invalid_argument(
             fmt::format("record without truth for {}.{}: its truth is not a truth "
                         "quantity (export the record and give --truth-column)",
@@ -144,10 +146,8 @@ std::vector<double> rec_truth(RecordSeries& rec, const ChannelSpec& spec, const 
         for (const auto& b : rec.bench)
             if (const auto v = bench_at(b, time)) applied.push_back({b.quantity, *v});
         if (!applied.empty()) models::apply_bench_truth(state, applied);
-        const auto v = models::truth_value(state, spec.keys->truth);
-        if (!v)
-            throw std::invalid_argument("record without truth: no truth quantity " +
-                                        std::string(spec.keys->truth));
+        const auto v = models::truth_value(state, key);
+        if (!v) throw std::invalid_argument("record without truth: no truth quantity " + std::string(key));
         u.push_back(*v);
     }
     return u;

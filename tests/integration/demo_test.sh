@@ -3,9 +3,11 @@
 # under test's view of the republished bus carries words flagged while parameters were failed.
 set -euo pipefail
 h=${HILGATE:?}
-out=$(mktemp)
-trap 'rm -f "$out"' EXIT
-"$h" demo --no-status >"$out" 2>&1 || { cat "$out"; echo "FAIL: demo exited $?"; exit 1; }
+dir=$(mktemp -d)
+out=$dir/demo.out
+trap 'rm -rf "$dir"' EXIT
+rc=0; "$h" demo --no-status --record "$dir/demo.db" >"$out" 2>&1 || rc=$?
+[ $rc -eq 0 ] || { cat "$out"; echo "FAIL: demo exited $rc"; exit 1; }
 fail() { cat "$out"; echo "FAIL: $*" >&2; exit 1; }
 grep -q "VERDICT: PASS" "$out" || fail "no PASS verdict"
 [ "$(grep -c '^  DETECTED' "$out")" -ge 5 ] || fail "fewer than 5 faults detected"
@@ -28,4 +30,13 @@ done
 for p in baro_altitude gnss_latitude; do
     grep -Eq "^  $p +[0-9]+ substitutes, +[1-9][0-9]* fused" "$out" || fail "$p: no fused substitute"
 done
+# The whole identification of the demo's record: every sensor, each output against the truth the record keeps
+# (outputs without a truth quantity are skipped with a warning), JSON without NaN, timed.
+t0=$EPOCHREALTIME
+for sensor in $(/usr/bin/python3 -c "import sqlite3, sys; print(' '.join(r[0] for r in sqlite3.connect(sys.argv[1]).execute('SELECT DISTINCT sensor FROM parameters WHERE sensor IS NOT NULL')))" "$dir/demo.db"); do
+    rc=0; "$h" identify "$dir/demo.db" --sensor "$sensor" --json >"$dir/id-$sensor.json" 2>"$dir/id.err" || rc=$?
+    [ $rc -le 1 ] || { cat "$dir/id.err"; fail "identify $sensor: exit $rc"; }
+    /usr/bin/python3 -c "import json, sys; assert json.load(open(sys.argv[1]), parse_constant=lambda c: sys.exit('non-finite ' + c))['outputs']" "$dir/id-$sensor.json" || fail "identify $sensor: JSON"
+done
+echo "identify of every sensor of the demo's record: $(awk "BEGIN { printf \"%.2f\", $EPOCHREALTIME - $t0 }") s"
 echo "demo: PASS with every fault detected"
