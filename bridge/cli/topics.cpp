@@ -25,8 +25,9 @@ sent at the end of the run, on Ctrl-C / SIGTERM, on an error after start-up, and
 [[stimulus]] KEYS
   name              text, required        the device's name in status, summary and record
   profile           text, required        a shipped profile (druck-adts405, druck-pace, laversab-6300,
-                                          acutrol-rate-table, modbus-pressure-controller) or a profile file
-                                          (a path; relative to the bench)
+                                          acutrol-rate-table, acutrol-rate-table-rate,
+                                          modbus-pressure-controller) or a profile file (a path; relative to
+                                          the bench)
   tcp               "HOST[:PORT]"         a raw SCPI socket, or Modbus TCP for a Modbus profile; the port
                                           defaults to the profile's default_port
   serial            "/dev/..."            or a serial port / pty (one of tcp and serial); Modbus RTU for a
@@ -48,9 +49,10 @@ sent at the end of the run, on Ctrl-C / SIGTERM, on an error after start-up, and
                                           the profile's settled_mask or measure_flag, when given, decide instead
   dwell_s           number, 1             run seconds at set-point before it counts as settled
   max_wait_s        number, 30            run seconds unsettled before it is a stimulus fault (summary)
-  truth             bool, true            its measured value replaces the truth quantity for every model
+  truth             bool                  its measured value replaces the truth quantity for every model
                                           (pressure_altitude_m, static_pressure_pa, cas_mps, vertical_speed_mps,
-                                          heading_deg, pitch_deg, roll_deg; the derived ones follow)
+                                          heading_deg, pitch_deg, roll_deg; the derived ones follow); default
+                                          true for those, false for any other set-point (a table's rate)
   feeds             [parameter names]     whose validation pauses while it is not settled or the device is
                                           not running ([[parameter]] while_unsettled = "validate" opts out)
 

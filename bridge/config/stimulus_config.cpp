@@ -4,6 +4,7 @@
 
 #include "bridge/config/bridge_config.hpp"
 #include "bridge/config/toml_reader.hpp"
+#include "models/truth/bench_truth.hpp"
 #include "models/truth/truth_state.hpp"
 
 namespace hilgate::config {
@@ -47,7 +48,14 @@ StimulusQuantityConfig parse_quantity(const StimulusConfig& s, const std::string
     if (c.settle.tolerance <= 0 && !q->settled_mask && !q->measure_flag)
         fail_at(t, "quantity '" + name + "' needs a tolerance: the profile gives no at-set-point flag");
     if (c.settle.dwell_s < 0 || c.settle.max_wait_s <= 0) fail_at(t, "dwell_s >= 0 and max_wait_s > 0");
-    c.readback_is_truth = get<bool>(t, "truth").value_or(true);
+    // A readback replaces its truth quantity where the bench truth can take it; elsewhere (a table's rate) it
+    // only gates the parameters it feeds.
+    models::BenchQuantity settable{};
+    const bool can_be_truth = models::parse_bench_quantity(c.setpoint, settable);
+    c.readback_is_truth = get<bool>(t, "truth").value_or(can_be_truth);
+    if (c.readback_is_truth && !can_be_truth)
+        fail_at(*t.get("truth"), "truth." + c.setpoint + " cannot be taken from a readback (the bench truth takes " +
+                                     std::string(models::bench_quantities_text()) + "): truth = false");
     if (const toml::node* f = t.get("feeds")) {
         const toml::array* list = f->as_array();
         if (!list) fail_at(*f, "feeds is a list of parameter names");

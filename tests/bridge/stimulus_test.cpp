@@ -71,7 +71,7 @@ measure = "X?"
 
 TEST_CASE("every shipped profile loads, and a profile error names its line") {
     const auto names = shipped_profiles();
-    CHECK(names.size() == 5);
+    CHECK(names.size() == 6);
     for (auto n : names) {
         const Profile p = load_profile(std::string(n));
         CHECK(p.name == n);
@@ -273,7 +273,7 @@ TEST_CASE("an error after start-up still sends the safe state before the engine 
 }
 
 TEST_CASE("the two-letter test set (CR) and the rate table (echoed prefix) run through the same session") {
-    for (const char* name : {"laversab-6300", "acutrol-rate-table"}) {
+    for (const char* name : {"laversab-6300", "acutrol-rate-table", "acutrol-rate-table-rate"}) {
         CAPTURE(name);
         Instrument device(load_profile(name), InstrumentSettings{});
         InstrumentLink link(device);
@@ -319,4 +319,18 @@ TEST_CASE("a sample taken while its stimulus is unsettled is not judged: the hea
     c.on_measurement(sample(1.1, 1500.0), ref, events, 0);
     CHECK(c.validator().health() == validate::Health::suspect);  // judged again
     CHECK((c.validator().reasons() & validate::kStimulus) == 0);
+}
+
+TEST_CASE("a rate table in rate mode follows a body rate; its readback gates but cannot be the bench truth") {
+    const std::string head = "[[stimulus]]\nname = \"table\"\nprofile = \"acutrol-rate-table-rate\"\n"
+                             "tcp = \"127.0.0.1:9888\"\n[stimulus.quantity.rate]\n";
+    const auto config = config::parse_bridge_config(toml::parse(head), "t.toml");
+    REQUIRE(config.stimuli.size() == 1);
+    CHECK(config.stimuli[0].quantities[0].setpoint == "yaw_rate_degps");
+    CHECK_FALSE(config.stimuli[0].quantities[0].readback_is_truth);
+    const auto error = error_of([&] {
+        config::parse_bridge_config(toml::parse(head + "truth = true\n", std::string_view("t.toml")), "t.toml");
+    });
+    CHECK(error.find("t.toml:6:") == 0);
+    CHECK(error.find("truth.yaw_rate_degps cannot be taken from a readback") != std::string::npos);
 }
