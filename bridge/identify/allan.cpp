@@ -139,9 +139,14 @@ std::vector<AllanPoint> overlapping_adev(std::span<const double> y, double tau0_
     const std::size_t count = y.size();
     std::vector<AllanPoint> out;
     if (count < 2 || !(tau0_s > 0)) return out;
-    CompensatedSum total;
-    for (double v : y) total.add(v);
-    const double mean = total.value() / static_cast<double>(count);
+    // The mean in four partial sums: its rounding only tilts the phase by a straight line, which every second
+    // difference takes out again.
+    double part[4] = {0, 0, 0, 0};
+    std::size_t k0 = 0;
+    for (; k0 + 4 <= count; k0 += 4)
+        for (std::size_t j = 0; j < 4; ++j) part[j] += y[k0 + j];
+    for (; k0 < count; ++k0) part[0] += y[k0];
+    const double mean = ((part[0] + part[1]) + (part[2] + part[3])) / static_cast<double>(count);
     // Phase of the mean-removed series, summed with compensation so short-tau differences do not cancel (as
     // exact as long double here, and several times faster than x87 arithmetic).
     std::vector<double> x(count + 1);
