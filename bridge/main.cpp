@@ -3,6 +3,7 @@
 #include <exception>
 #include <iostream>
 #include <string_view>
+#include <vector>
 
 #include "bridge/cli/command.hpp"
 #include "bridge/config/config_error.hpp"
@@ -18,7 +19,8 @@ void print_overview() {
         std::cout << command.summary << '\n';
     }
     std::cout << "  help        this list; `hilgate help <command>` shows a command's manual\n"
-                 "\ntopics: `hilgate help stimulus` ([[stimulus]] keys and device profiles)\n";
+                 "\ntopics: `hilgate help config [TABLE]` (every configuration table and key),\n"
+                 "        `hilgate help stimulus` ([[stimulus]] devices and their profiles)\n";
 }
 
 }  // namespace
@@ -37,9 +39,15 @@ int main(int argc, char** argv) {
         }
         const Command* command = find_command(argv[2]);
         if (!command) {
-            if (const auto topic = help_topic(argv[2])) {
-                std::cout << *topic;
-                return 0;
+            const std::vector<std::string_view> args(argv + 3, argv + argc);
+            try {
+                if (const auto topic = help_topic(argv[2], args)) {
+                    std::cout << *topic;
+                    return 0;
+                }
+            } catch (const UsageError& e) {
+                std::cerr << "hilgate help: " << e.what() << '\n';
+                return 2;
             }
             std::cerr << "hilgate: no command or topic '" << argv[2] << "' (see `hilgate help`)\n";
             return 2;

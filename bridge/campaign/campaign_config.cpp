@@ -34,7 +34,7 @@ std::vector<double> numbers(const toml::table& t, std::string_view key, std::str
 
 Acceptance acceptance_of(const toml::table* t, Acceptance base) {
     if (!t) return base;
-    config::check_keys(*t, {"max_ttd_s", "false_alarms", "p_detect"}, "an acceptance table");
+    config::check_table_keys(*t, {"acceptance"});
     if (auto v = get<double>(*t, "max_ttd_s")) {
         if (*v <= 0) fail_at(*t->get("max_ttd_s"), "max_ttd_s is > 0");
         base.max_ttd_s = *v;
@@ -106,10 +106,7 @@ RowSpec row_base(const toml::table& t, const Acceptance& defaults, std::string_v
 
 void parse_matrix(CampaignConfig& c, const toml::table& t, const Acceptance& defaults) {
     constexpr std::string_view what = "a [[matrix]] entry";
-    config::check_keys(t,
-                       {"target", "targets", "type", "magnitudes", "magnitude_key", "start_s", "for_s",
-                        "fault", "acceptance"},
-                       what);
+    config::check_table_keys(t, {"matrix"}, what);
     const RowSpec base = row_base(t, defaults, what);
     std::vector<std::string> targets;
     if (auto one = get<std::string>(t, "target")) targets.push_back(*one);
@@ -136,10 +133,7 @@ void parse_matrix(CampaignConfig& c, const toml::table& t, const Acceptance& def
 
 void parse_search(CampaignConfig& c, const toml::table& t, const Acceptance& defaults) {
     constexpr std::string_view what = "a [[search]] entry";
-    config::check_keys(t,
-                       {"target", "type", "from", "to", "resolution", "within_s", "start_s", "for_s",
-                        "magnitude_key", "p_detect", "fault"},
-                       what);
+    config::check_table_keys(t, {"search"}, what);
     SearchSpec s;
     s.row = row_base(t, defaults, what);
     s.row.target = config::require<std::string>(t, "target", what);
@@ -158,7 +152,7 @@ void parse_search(CampaignConfig& c, const toml::table& t, const Acceptance& def
 }
 
 void parse_head(CampaignConfig& c, const toml::table& head) {
-    config::check_keys(head, {"name", "seeds", "repeats", "duration_s"}, "[campaign]");
+    config::check_table_keys(head, {"campaign"});
     c.name = get<std::string>(head, "name").value_or("campaign");
     for (double s : numbers(head, "seeds", "[campaign]")) {
         if (s < 0 || s != std::floor(s)) fail_at(*head.get("seeds"), "seeds are whole numbers >= 0");

@@ -22,7 +22,7 @@ struct Command {
 
 std::span<const Command> commands();
 // `hilgate help <topic>` for references that are no command's manual ("stimulus").
-std::optional<std::string> help_topic(std::string_view name);
+std::optional<std::string> help_topic(std::string_view name, std::span<const std::string_view> args = {});
 const Command* find_command(std::string_view name);
 
 // Bad input on the command line or in a file: main prints one line "hilgate: <what>" and exits 2.

@@ -1,9 +1,11 @@
-// `hilgate help <topic>`: references that are not one command's manual (the stimulus keys and profiles).
+// `hilgate help <topic>`: references that are not one command's manual (configuration keys, stimulus profiles).
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 
 #include "bridge/cli/command.hpp"
+#include "bridge/config/config_keys.hpp"
 
 namespace hilgate::cli {
 
@@ -86,17 +88,33 @@ COUNTERS (status, `hilgate ctl SOCKET status` under "stimuli", the record's stim
 )";
 }
 
-struct Topic {
-    std::string_view name;
-    std::string (*text)();
-};
-constexpr Topic kTopics[] = {{"stimulus", stimulus_topic}};
+// `hilgate help config [TABLE] [--markdown]`, and `--keys`: "TABLE KEY" per line, for the documentation test.
+std::string config_topic(std::span<const std::string_view> args) {
+    std::string_view table;
+    bool markdown = false, keys = false;
+    for (auto a : args) {
+        if (a == "--markdown") markdown = true;
+        else if (a == "--keys") keys = true;
+        else if (a.starts_with("-") || !table.empty()) throw UsageError("usage: hilgate help config [TABLE] [--markdown | --keys]");
+        else table = a;
+    }
+    if (keys) {
+        std::string out;
+        for (const auto& t : config::config_tables())
+            if (table.empty() || t.id == table)
+                for (const auto& k : t.keys) out += std::string(t.id) + " " + std::string(k.key) + "\n";
+        return out;
+    }
+    if (!table.empty() && !config::find_config_table(table))
+        throw UsageError("no configuration table '" + std::string(table) + "' (see `hilgate help config`)");
+    return config::config_reference(table, markdown);
+}
 
 }  // namespace
 
-std::optional<std::string> help_topic(std::string_view name) {
-    for (const auto& t : kTopics)
-        if (t.name == name) return t.text();
+std::optional<std::string> help_topic(std::string_view name, std::span<const std::string_view> args) {
+    if (name == "stimulus") return stimulus_topic();
+    if (name == "config") return config_topic(args);
     return std::nullopt;
 }
 

@@ -51,9 +51,7 @@ BenchConfig parse_bench(const toml::table& doc) {
     BenchConfig b;
     const toml::table* t = doc.get_as<toml::table>("bench");
     if (!t) return b;
-    check_keys(*t, {"name", "speed", "duration_s", "model_rate_hz", "status_rate_hz", "run_dir", "control_socket", "seed",
-                    "latency_allowance_ms", "frame_path_cpus", "worker_cpus", "frame_path_priority"},
-               "[bench]");
+    check_table_keys(*t, {"bench"});
     b.name = get<std::string>(*t, "name").value_or(b.name);
     b.speed = get<double>(*t, "speed").value_or(b.speed);
     b.duration_s = get<double>(*t, "duration_s").value_or(b.duration_s);
@@ -106,9 +104,7 @@ BusConfig parse_bus(const toml::table& t) {
         }
         return b;
     }
-    check_keys(t, {"name", "kind", "port", "pty", "baud", "frame", "flow", "framing", "label_order", "byte_order",
-                   "labels", "emulate", "readback"},
-               "an a429 bus");
+    check_table_keys(t, {"bus", "bus.a429"}, "an a429 bus");
     b.port = get<std::string>(t, "port").value_or("");
     b.pty = get<std::string>(t, "pty").value_or("");
     b.baud = static_cast<int>(get<std::int64_t>(t, "baud").value_or(b.baud));
@@ -141,11 +137,7 @@ Binding parse_binding(const toml::node& node, std::string_view what) {
 }
 
 ParameterConfig parse_parameter(const toml::table& t) {
-    check_keys(t,
-               {"name", "model", "circular", "source", "publish", "gate_sigma", "ratio_tau_s", "confirm_s",
-                "recover_s", "stale_factor", "frozen_samples", "remove_bias", "bias_tau_s", "on_failed",
-                "failed_status", "while_unsettled"},
-               "a [[parameter]] entry");
+    check_table_keys(t, {"parameter"});
     ParameterConfig p;
     p.file = source_file(t);
     p.line = source_line(t);
@@ -232,10 +224,7 @@ void check_readable(const toml::table& t, std::string_view key, const std::strin
 std::optional<MqttConfig> parse_mqtt(const toml::table& doc, const BenchConfig& bench) {
     const toml::table* t = doc.get_as<toml::table>("mqtt");
     if (!t) return std::nullopt;
-    check_keys(*t, {"host", "port", "username", "password", "password_env", "client_id", "tls_ca_file", "tls_ca_dir",
-                    "tls_cert_file", "tls_key_file", "tls_insecure", "topic_prefix", "rate_hz", "heartbeat_s",
-                    "keepalive_s", "commands"},
-               "[mqtt]");
+    check_table_keys(*t, {"mqtt"});
     MqttConfig m;
     m.file = source_file(*t);
     m.line = source_line(*t);
@@ -281,9 +270,7 @@ std::optional<MqttConfig> parse_mqtt(const toml::table& doc, const BenchConfig& 
 BridgeConfig parse_bridge_config(toml::table document, std::string path) {
     BridgeConfig c;
     c.path = std::move(path);
-    check_keys(document, {"bench", "truth", "sensor", "fault", "bus", "parameter", "record", "mqtt", "gpio",
-                          "fusion", "stimulus"},
-               "the configuration");
+    check_table_keys(document, {"configuration"});
     c.bench = parse_bench(document);
     c.mqtt = parse_mqtt(document, c.bench);
     if (const toml::array* buses = array_of_tables(document, "bus")) {

@@ -37,9 +37,7 @@ FusionConfig parse_fusion(const toml::table& t, const std::vector<ParameterConfi
     const auto type = require<std::string>(t, "type", "a [[fusion]] entry");
     if (type == "altitude") {
         f.kind = FusionKind::altitude;
-        check_keys(t, {"type", "baro", "radio", "max_age_s", "max_radio_height_m", "bias_random_walk_mps",
-                       "initial_bias_sigma_m", "baro_noise_sigma_m", "radio_sigma_m", "radio_sigma_percent"},
-                   "an altitude [[fusion]]");
+        check_table_keys(t, {"fusion.altitude"});
         f.inputs = {parameter_index(t, "baro", ps), parameter_index(t, "radio", ps)};
         f.max_age_s = 0.5;  // altimeters talk at 10-50 Hz, and a climb outruns an old sample quickly
         auto& a = f.altitude;
@@ -52,11 +50,7 @@ FusionConfig parse_fusion(const toml::table& t, const std::vector<ParameterConfi
                           {"radio_sigma_percent", &a.radio_sigma_percent}});
     } else if (type == "ins_gnss") {
         f.kind = FusionKind::ins_gnss;
-        check_keys(t, {"type", "ins_latitude", "ins_longitude", "gnss_latitude", "gnss_longitude", "max_age_s",
-                       "update_interval_s", "gnss_position_sigma_m", "accel_noise_mps2", "gyro_noise_radps",
-                       "azimuth_noise_radps", "initial_position_sigma_m", "initial_velocity_sigma_mps",
-                       "initial_tilt_sigma_rad", "initial_azimuth_sigma_rad"},
-                   "an ins_gnss [[fusion]]");
+        check_table_keys(t, {"fusion.ins_gnss"});
         f.inputs = {parameter_index(t, "ins_latitude", ps), parameter_index(t, "ins_longitude", ps),
                     parameter_index(t, "gnss_latitude", ps), parameter_index(t, "gnss_longitude", ps)};
         auto& g = f.ins_gnss;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <limits>
 
+#include "bridge/config/config_keys.hpp"
 #include "bridge/config/toml_reader.hpp"
 #include "models/errors/rng.hpp"
 #include "models/truth/csv_truth.hpp"
@@ -48,10 +49,7 @@ double number(const toml::table& t, std::string_view key, double fallback) {
 }
 
 models::Segment parse_segment(const toml::table& t) {
-    check_keys(t,
-               {"kind", "duration_s", "speed_mps", "vertical_speed_mps", "turn_rate_degps", "transition_s",
-                "heading_change_deg", "bank_deg"},
-               "a [[truth.segment]]");
+    check_table_keys(t, {"truth.segment"});
     models::Segment s;
     const std::string kind = require<std::string>(t, "kind", "a [[truth.segment]]");
     if (!models::parse_segment_kind(kind, s.kind))
@@ -83,11 +81,7 @@ TruthConfig parse_truth(const toml::table* t, const std::string& file) {
     truth.config_file = file;
     if (!t) return truth;
     truth.line = source_line(*t);
-    std::vector<std::string_view> allowed{"source", "file", "segment"};
-    for (const auto& k : kProfileKeys) allowed.push_back(k.name);
-    for (const auto& [key, node] : *t)
-        if (std::find(allowed.begin(), allowed.end(), key.str()) == allowed.end())
-            fail_at(node, "unknown key '" + std::string(key.str()) + "' in [truth]");
+    check_table_keys(*t, {"truth"});
     const std::string source = get<std::string>(*t, "source").value_or("profile");
     if (source == "csv") {
         truth.source = TruthConfig::Source::csv;
@@ -138,17 +132,10 @@ SensorConfig parse_sensor(const toml::table& t) {
     }
     s.rate_hz = number(t, "rate_hz", 0.0);
     if (s.rate_hz < 0.0) fail_at(*t.get("rate_hz"), "rate_hz must be >= 0 (0 = every step)");
+    check_table_keys(t, {"sensor", "sensor." + s.type}, config_table("sensor." + s.type).what);
     for (const auto& [key, node] : t) {
         const std::string_view k = key.str();
         if (k == "name" || k == "type" || k == "seed" || k == "rate_hz") continue;
-        const bool known =
-            std::any_of(info->params.begin(), info->params.end(), [&](const auto& p) { return p.name == k; });
-        if (!known) {
-            std::string list = "name, type, seed, rate_hz";
-            for (const auto& p : info->params) list += ", " + std::string(p.name);
-            fail_at(node, "unknown key '" + std::string(k) + "' for sensor type '" + s.type +
-                              "' (known: " + list + ")");
-        }
         std::optional<double> v;
         if (auto i = node.value_exact<std::int64_t>())
             v = static_cast<double>(*i);
@@ -216,48 +203,14 @@ void parse_schedule(const toml::table& t, models::Schedule& s, models::Trigger& 
     }
 }
 
-constexpr std::string_view kScheduleKeys[] = {"target", "type",     "start_s", "end_s",
-                                              "ramp_s", "repeat_s", "when",    "event"};
-
-// The keys each value-fault type takes beyond the schedule.
-std::vector<std::string_view> fault_keys(FaultType type) {
-    switch (type) {
-        case FaultType::bias:
-        case FaultType::scale:
-        case FaultType::noise:
-        case FaultType::quantise:
-            return {"value"};
-        case FaultType::drift:
-            return {"rate_per_s"};
-        case FaultType::stuck:
-            return {"value"};
-        case FaultType::dropout:
-            return {};
-        case FaultType::delay:
-            return {"delay_s"};
-        case FaultType::spike:
-            return {"value", "probability", "times_s"};
-        case FaultType::intermittent:
-            return {"on_s", "off_s"};
-        case FaultType::oscillation:
-            return {"value", "frequency_hz", "phase_deg"};
-    }
-    return {};
-}
-
-void check_fault_keys(const toml::table& t, std::vector<std::string_view> extra, std::string_view type) {
-    for (auto k : kScheduleKeys) extra.push_back(k);
-    for (const auto& [key, node] : t)
-        if (std::find(extra.begin(), extra.end(), key.str()) == extra.end()) {
-            std::string list;
-            for (auto k : extra) list += (list.empty() ? "" : ", ") + std::string(k);
-            fail_at(node, "unknown key '" + std::string(key.str()) + "' for a '" + std::string(type) +
-                              "' fault (known: " + list + ")");
-        }
+// The keys of a fault of this type: every fault's (schedule, trigger) and its type's own
+// (bridge/config/config_keys.cpp).
+void check_fault_keys(const toml::table& t, const std::string& type) {
+    check_table_keys(t, {"fault", "fault." + type}, config_table("fault." + type).what);
 }
 
 models::FaultSpec parse_value_fault(const toml::table& t, FaultType type, const std::string& type_name) {
-    check_fault_keys(t, fault_keys(type), type_name);
+    check_fault_keys(t, type_name);
     models::FaultSpec f;
     f.type = type;
     const std::string what = "a '" + type_name + "' fault";
@@ -312,30 +265,30 @@ models::BusFaultKind parse_bus_kind(const toml::table& t, const std::string& typ
         return p;
     };
     if (type == "ssm") {
-        check_fault_keys(t, {"ssm"}, type);
+        check_fault_keys(t, type);
         const auto ssm = require<std::int64_t>(t, "ssm", what);
         if (ssm < 0 || ssm > 3) fail_at(*t.get("ssm"), "ssm is a 2-bit code 0..3");
         return models::SsmForcing{static_cast<std::uint8_t>(ssm)};
     }
     if (type == "parity") {
-        check_fault_keys(t, {"probability"}, type);
+        check_fault_keys(t, type);
         return models::ParityCorruption{probability()};
     }
     if (type == "rate") {
-        check_fault_keys(t, {"factor"}, type);
+        check_fault_keys(t, type);
         const double f = require<double>(t, "factor", what);
         if (!(f > 0.0)) fail_at(*t.get("factor"), "factor must be > 0");
         return models::RateChange{f};
     }
     if (type == "frame_drop") {
-        check_fault_keys(t, {"probability"}, type);
+        check_fault_keys(t, type);
         return models::FrameDrop{probability()};
     }
     if (type == "frame_delay") {
-        check_fault_keys(t, {"delay_s"}, type);
+        check_fault_keys(t, type);
         return models::FrameDelay{require<double>(t, "delay_s", what)};
     }
-    check_fault_keys(t, {"code"}, type);
+    check_fault_keys(t, type);
     const auto code = require<std::int64_t>(t, "code", what);
     if (code < 1 || code > 255) fail_at(*t.get("code"), "a Modbus exception code is 1..255");
     return models::ModbusException{static_cast<std::uint8_t>(code)};

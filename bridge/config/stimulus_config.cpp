@@ -18,7 +18,7 @@ std::string_view truth_unit(std::string_view name) {
 
 StimulusQuantityConfig parse_quantity(const StimulusConfig& s, const std::string& name, const toml::table& t,
                                       const std::vector<ParameterConfig>& parameters) {
-    check_keys(t, kStimulusQuantityKeys, "a [stimulus.quantity.NAME] table");
+    check_table_keys(t, {"stimulus.quantity"});
     const auto* q = s.profile.find(name);
     if (!q) {
         std::string known;
@@ -63,7 +63,7 @@ StimulusQuantityConfig parse_quantity(const StimulusConfig& s, const std::string
 }
 
 StimulusConfig parse_one(const toml::table& t, const std::vector<ParameterConfig>& parameters) {
-    check_keys(t, kStimulusKeys, "a [[stimulus]] entry");
+    check_table_keys(t, {"stimulus"});
     StimulusConfig s;
     s.file = source_file(t);
     s.line = source_line(t);

@@ -39,13 +39,6 @@ struct StimulusConfig {
     int line = 0;
 };
 
-// Every key the parser accepts (`hilgate help stimulus` documents each; a test keeps the two together).
-inline constexpr std::string_view kStimulusKeys[] = {"name",    "profile",         "tcp",    "serial",  "baud",
-                                                     "frame",   "rate_hz",         "verify", "quantity",
-                                                     "reconnect_max_s"};
-inline constexpr std::string_view kStimulusQuantityKeys[] = {"setpoint", "rate",  "tolerance", "dwell_s",
-                                                             "max_wait_s", "truth", "feeds"};
-
 // Errors are ConfigErrors at the key; `feeds` names parameters.
 std::vector<StimulusConfig> parse_stimuli(const toml::table& document, const std::vector<ParameterConfig>& parameters);
 

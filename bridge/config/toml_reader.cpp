@@ -2,6 +2,8 @@
 
 #include <filesystem>
 
+#include "bridge/config/config_keys.hpp"
+
 namespace hilgate::config {
 
 std::string source_file(const toml::node& node) {
@@ -15,19 +17,23 @@ void fail_at(const toml::node& node, const std::string& message) {
     throw ConfigError(source_file(node), source_line(node), message);
 }
 
-void check_keys(const toml::table& table, std::initializer_list<std::string_view> allowed, std::string_view what) {
-    check_keys(table, std::span<const std::string_view>(allowed.begin(), allowed.size()), what);
-}
-
-void check_keys(const toml::table& table, std::span<const std::string_view> allowed, std::string_view what) {
+void check_keys_in_list(const toml::table& table, std::span<const std::string_view> allowed, std::string_view what) {
     for (const auto& [key, node] : table) {
         bool known = false;
         for (auto a : allowed) known |= key.str() == a;
         if (known) continue;
         std::string list;
         for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-        fail_at(node, "unknown key '" + std::string(key.str()) + "' in " + std::string(what) + " (known: " + list + ")");
+        const std::string where = what.starts_with("for ") ? std::string(what) : "in " + std::string(what);
+        fail_at(node, "unknown key '" + std::string(key.str()) + "' " + where + " (known: " + list + ")");
     }
+}
+
+void check_table_keys(const toml::table& table, std::initializer_list<std::string_view> ids, std::string_view what) {
+    std::vector<std::string_view> allowed;
+    for (auto id : ids)
+        for (auto k : key_names(config_table(id))) allowed.push_back(k);
+    check_keys_in_list(table, allowed, what.empty() ? config_table(*ids.begin()).what : what);
 }
 
 std::vector<std::string> get_strings(const toml::table& table, std::string_view key, std::string_view what) {

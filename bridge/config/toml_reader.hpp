@@ -16,9 +16,13 @@ namespace hilgate::config {
 std::string source_file(const toml::node& node);
 int source_line(const toml::node& node);
 
-// Every key of `table` must be one of `allowed`; `what` names the table in the message ("a [[bus]] entry").
-void check_keys(const toml::table& table, std::initializer_list<std::string_view> allowed, std::string_view what);
-void check_keys(const toml::table& table, std::span<const std::string_view> allowed, std::string_view what);
+// Every key of `table` must be a key of one of the configuration tables `ids` (bridge/config/config_keys.cpp,
+// the one list `hilgate help config` and docs/configuration.md are held to). `what` names the table in the
+// message (default: the first table's); one starting with "for " reads "unknown key 'k' for ...".
+void check_table_keys(const toml::table& table, std::initializer_list<std::string_view> ids,
+                      std::string_view what = {});
+// Data files that are not a bench configuration (stimulus profiles) are checked against their own lists.
+void check_keys_in_list(const toml::table& table, std::span<const std::string_view> allowed, std::string_view what);
 
 template <class T>
 std::optional<T> get(const toml::table& table, std::string_view key) {

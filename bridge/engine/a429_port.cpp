@@ -131,7 +131,7 @@ std::string A429Port::describe() const {
 
 A429Port::Bound A429Port::resolve(std::size_t parameter, const config::Binding& b, bool output) const {
     const std::string what = output ? "a publish binding on an a429 bus" : "a source binding on an a429 bus";
-    config::check_keys(b.spec, {"label", "equipment", "sdi", "channel"}, what);
+    config::check_table_keys(b.spec, {"binding.a429"}, what);
     const auto label_text = config::get<std::string>(b.spec, "label");
     if (!label_text) throw ConfigError(b.file, b.line, what + " needs label = \"203\"");
     const auto label = a429::parse_label(*label_text);

@@ -132,11 +132,9 @@ CanBinding read_can_binding(const config::Binding& b, const config::ParameterCon
                             const can::SignalMap* dbc) {
     const std::string_view what = input ? "a source binding on a can bus" : "a publish binding on a can bus";
     if (input)
-        config::check_keys(
-            b.spec, {"id", "name", "type", "unit", "message", "signal", "min_interval_ms", "max_interval_ms"},
-            what);
+        config::check_table_keys(b.spec, {"binding.can.source"}, what);
     else
-        config::check_keys(b.spec, {"id", "name", "type", "unit", "message", "signal"}, what);
+        config::check_table_keys(b.spec, {"binding.can.publish"}, what);
     const bool dbc_style = b.spec.contains("message") || b.spec.contains("signal");
     if (dbc_style && (b.spec.contains("id") || b.spec.contains("name") || b.spec.contains("type")))
         throw ConfigError(

@@ -28,8 +28,7 @@ std::string describe_error(const can::CanError& e) {
 
 CanPort::CanPort(const config::BusConfig& bus, std::uint16_t index, bool open_devices)
     : BusPort(bus, index), open_(open_devices) {
-    config::check_keys(bus.extra, {"interface", "fallback", "node_id", "receive_buffer_bytes", "dbc"},
-                       "a can bus");
+    config::check_table_keys(bus.extra, {"bus.can"});
     interface_ = config::get<std::string>(bus.extra, "interface").value_or("");
     if (interface_.empty())
         throw ConfigError(bus.file, bus.line, "a can bus needs interface = \"can0\" (or a vcan)");

@@ -25,7 +25,7 @@ GpioPort::~GpioPort() {
 }
 
 Intervals GpioPort::bind_input(std::size_t parameter, const config::ParameterConfig&, const config::Binding& b) {
-    config::check_keys(b.spec, {"input"}, "a source binding on a gpio bus");
+    config::check_table_keys(b.spec, {"binding.gpio.source"});
     const auto input = config::get<std::string>(b.spec, "input");
     if (!input) throw ConfigError(b.file, b.line, "a source binding on a gpio bus needs input = \"<parameter of a [[bus.input]]>\"");
     for (std::size_t i = 0; i < gpio_.inputs.size(); ++i) {

@@ -47,10 +47,7 @@ std::uint32_t positive_ms(const config::BusConfig& bus, std::string_view key, st
 
 ModbusClientPort::ModbusClientPort(const config::BusConfig& bus, std::uint16_t index, bool open_devices)
     : BusPort(bus, index), open_(open_devices) {
-    config::check_keys(bus.extra,
-                       {"host", "port", "device", "baud", "parity", "data_bits", "stop_bits", "rs485",
-                        "slave", "period_ms", "response_timeout_ms", "retries", "stale_after"},
-                       "a modbus-client bus");
+    config::check_table_keys(bus.extra, {"bus.modbus-client"});
     device_.name = bus.name;
     device_.link = link_of(bus);
     device_.slave = static_cast<int>(config::get<std::int64_t>(bus.extra, "slave").value_or(1));
@@ -70,8 +67,7 @@ ModbusClientPort::~ModbusClientPort() {
 
 Intervals ModbusClientPort::bind_input(std::size_t parameter, const config::ParameterConfig& p,
                                        const config::Binding& b) {
-    config::check_keys(b.spec, {"address", "table", "type", "order", "scale", "offset", "unit", "period_ms"},
-                       "a source binding on a modbus-client bus");
+    config::check_table_keys(b.spec, {"binding.modbus-client.source"});
     auto [e, unit] = register_binding(
         b, p.name,
         {modbus::Table::holding, modbus::Table::input, modbus::Table::coil, modbus::Table::discrete});
@@ -91,8 +87,7 @@ Intervals ModbusClientPort::bind_input(std::size_t parameter, const config::Para
 
 void ModbusClientPort::bind_output(std::size_t parameter, const config::ParameterConfig& p,
                                    const config::Binding& b) {
-    config::check_keys(b.spec, {"address", "table", "type", "order", "scale", "offset", "unit"},
-                       "a publish binding on a modbus-client bus");
+    config::check_table_keys(b.spec, {"binding.modbus-client.publish"});
     auto [e, unit] = register_binding(b, p.name + ".set", {modbus::Table::holding, modbus::Table::coil});
     e.period_ms = 0;
     if (output_entry_.size() <= parameter) output_entry_.resize(parameter + 1);

@@ -9,7 +9,7 @@ using config::ConfigError;
 
 ModbusServerPort::ModbusServerPort(const config::BusConfig& bus, std::uint16_t index, bool open_devices)
     : BusPort(bus, index), open_(open_devices) {
-    config::check_keys(bus.extra, {"bind", "port"}, "a modbus-server bus");
+    config::check_table_keys(bus.extra, {"bus.modbus-server"});
     bind_ = config::get<std::string>(bus.extra, "bind").value_or(bind_);
     port_ = static_cast<int>(config::get<std::int64_t>(bus.extra, "port").value_or(port_));
     if (port_ < 0 || port_ > 65535) throw ConfigError(bus.file, bus.line, "port must be 0..65535");
@@ -21,8 +21,7 @@ ModbusServerPort::~ModbusServerPort() {
 
 void ModbusServerPort::bind_output(std::size_t parameter, const config::ParameterConfig& p, const config::Binding& b) {
     const std::string& name = p.name;
-    config::check_keys(b.spec, {"address", "table", "type", "order", "scale", "offset", "unit", "health_address"},
-                       "a publish binding on a modbus-server bus");
+    config::check_table_keys(b.spec, {"binding.modbus-server.publish"});
     auto [e, unit] = register_binding(b, name, {modbus::Table::holding, modbus::Table::input});
     Out out{parameter, static_cast<std::uint32_t>(map_.size()), std::nullopt, unit};
     map_.push_back(e);

@@ -9,7 +9,7 @@ namespace hilgate::gpio {
 
 namespace {
 
-using config::check_keys;
+using config::check_table_keys;
 using config::fail_at;
 using config::get;
 using config::require;
@@ -63,7 +63,7 @@ std::vector<TriggerSpec> read_triggers(const toml::table& t) {
 
 InputConfig read_input(const toml::table& t) {
     constexpr std::string_view what = "a [[gpio.input]] entry";
-    check_keys(t, {"parameter", "line", "active_low", "bias", "debounce", "triggers"}, what);
+    check_table_keys(t, {"bus.input"}, what);
     return InputConfig{require<std::string>(t, "parameter", what),
                        read_line(t, what),
                        read_named(t, "bias", Bias::as_is, parse_bias),
@@ -74,7 +74,7 @@ InputConfig read_input(const toml::table& t) {
 
 OutputConfig read_output(const toml::table& t) {
     constexpr std::string_view what = "a [[gpio.output]] entry";
-    check_keys(t, {"name", "line", "rest", "active_low", "drive", "follow_faults", "any_fault"}, what);
+    check_table_keys(t, {"bus.output"}, what);
     const auto rest = get<std::int64_t>(t, "rest").value_or(0);
     if (rest != 0 && rest != 1) fail_at(at(t, "rest"), "'rest' must be 0 or 1");
     return OutputConfig{require<std::string>(t, "name", what),
@@ -88,7 +88,7 @@ OutputConfig read_output(const toml::table& t) {
 
 PulseConfig read_pulse(const toml::table& t) {
     constexpr std::string_view what = "a [[gpio.pulse]] entry";
-    check_keys(t, {"name", "line", "rate_hz", "width", "active_low", "suppress_faults"}, what);
+    check_table_keys(t, {"bus.pulse"}, what);
     PulseConfig p{require<std::string>(t, "name", what),
                   read_line(t, what),
                   require<double>(t, "rate_hz", what),
@@ -123,7 +123,7 @@ void check_unique(const toml::table& at_node, std::set<std::string>& seen, const
 }  // namespace
 
 GpioConfig read_gpio_config(const toml::table& gpio) {
-    check_keys(gpio, {"consumer", "input", "output", "pulse"}, "[gpio]");
+    check_table_keys(gpio, {"bus.gpio"});
     GpioConfig out;
     out.consumer = get<std::string>(gpio, "consumer").value_or("hilgate");
     std::set<std::string> lines, parameters, outputs;

@@ -61,7 +61,7 @@ void check_template(const toml::table& t, std::string_view key, const std::strin
 }
 
 ProfileQuantity parse_quantity(const toml::table& t) {
-    config::check_keys(t, kProfileQuantityKeys, "a profile [[quantity]]");
+    config::check_keys_in_list(t, kProfileQuantityKeys, "a profile [[quantity]]");
     ProfileQuantity q;
     q.name = require<std::string>(t, "name", "a profile [[quantity]]");
     q.truth = require<std::string>(t, "truth", "a profile [[quantity]]");
@@ -94,7 +94,7 @@ ProfileQuantity parse_quantity(const toml::table& t) {
 }
 
 Profile parse_table(const toml::table& t, const std::string& file) {
-    config::check_keys(t, kProfileKeys, "a stimulus profile");
+    config::check_keys_in_list(t, kProfileKeys, "a stimulus profile");
     Profile p;
     p.file = file;
     p.name = require<std::string>(t, "name", "a stimulus profile");

@@ -63,7 +63,7 @@ speed_mps = 100
         toml::parse("[truth]\nsource = \"csv\"\nfile = \"f.csv\"\n", std::string_view("/a/b/c.toml")),
         "/a/b/c.toml");
     CHECK(csv.truth.file == "/a/b/f.csv");
-    CHECK(error_of("[truth]\nwind = 3\n") == "cfg.toml:2: unknown key 'wind' in [truth]");
+    CHECK(error_of("[truth]\nwind = 3\n").starts_with("cfg.toml:2: unknown key 'wind' in [truth] (known: source, file, segment, start_lat_deg"));
     CHECK(error_of("[truth]\nsource = \"radar\"\n").starts_with("cfg.toml:2: [truth] source is"));
     CHECK(error_of("[[truth.segment]]\nkind = \"hover\"\nduration_s = 3\n")
               .starts_with("cfg.toml:2: unknown segment kind 'hover'"));

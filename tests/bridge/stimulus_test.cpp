@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "bridge/config/config_keys.hpp"
 #include "bridge/config/config_error.hpp"
 #include "bridge/config/stimulus_config.hpp"
 #include "bridge/engine/channel.hpp"
@@ -226,8 +227,8 @@ TEST_CASE("hilgate help stimulus documents every key the parsers accept") {
         }
     }
     const auto has = [&](std::string_view k) { return documented.count(std::string(k)) == 1; };
-    for (auto k : config::kStimulusKeys) CHECK_MESSAGE(has(k), k);
-    for (auto k : config::kStimulusQuantityKeys) CHECK_MESSAGE(has(k), k);
+    for (auto k : config::key_names(config::config_table("stimulus"))) CHECK_MESSAGE(has(k), k);
+    for (auto k : config::key_names(config::config_table("stimulus.quantity"))) CHECK_MESSAGE(has(k), k);
     for (auto k : kProfileKeys) CHECK_MESSAGE(has(k), k);
     for (auto k : kProfileQuantityKeys) CHECK_MESSAGE(has(k), k);
     CHECK_FALSE(cli::help_topic("no-such-topic"));
