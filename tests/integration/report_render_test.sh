@@ -145,4 +145,8 @@ total = w * h
 print(f"screenshot {w}x{h}: {100 * nonwhite / total:.1f} % non-white, {100 * coloured / total:.1f} % coloured")
 assert nonwhite > 0.03 * total and coloured > 0.005 * total
 PY
+# `tools/dev docs` (HILGATE_DOCS_SCREENSHOT=docs/report.png) keeps this checked screenshot as the README's picture.
+if [ -n "${HILGATE_DOCS_SCREENSHOT:-}" ]; then
+    cp "$work/shot.png" "$HILGATE_DOCS_SCREENSHOT" && echo "screenshot copied to $HILGATE_DOCS_SCREENSHOT"
+fi
 echo "report render test: OK ($html_size bytes)"
