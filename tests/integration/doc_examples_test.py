@@ -15,21 +15,22 @@ import tempfile
 
 HILGATE = os.environ["HILGATE"]
 SOURCE = pathlib.Path(os.environ["HILGATE_SOURCE_DIR"])
-FENCE = re.compile(r"^```(\S*)\s*(.*)$")
+FENCE = re.compile(r"^(\s*)```(\S*)\s*(.*)$")
 
 
 def blocks(path):
-    """(line, info, text) of each fenced block."""
-    out, inside, start, info, body = [], False, 0, "", []
+    """(line, info, text) of each fenced block; a block indented in a list item loses its indent."""
+    out, inside, start, info, body, indent = [], False, 0, "", [], ""
     for n, line in enumerate(path.read_text(encoding="utf-8").split("\n"), 1):
         m = FENCE.match(line)
-        if not inside and m and m.group(1):
-            inside, start, info, body = True, n, (m.group(1) + " " + m.group(2)).strip(), []
-        elif inside and line.startswith("```"):
+        if not inside and m and m.group(2):
+            inside, start, body, indent = True, n, [], m.group(1)
+            info = (m.group(2) + " " + m.group(3)).strip()
+        elif inside and line.strip().startswith("```"):
             inside = False
             out.append((start, info, "\n".join(body) + "\n"))
         elif inside:
-            body.append(line)
+            body.append(line[len(indent):] if line.startswith(indent) else line)
     return out
 
 
