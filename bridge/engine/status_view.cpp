@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "bridge/engine/engine.hpp"
+#include "bridge/validate/ground_distance.hpp"
 
 namespace hilgate::engine {
 
@@ -14,6 +15,16 @@ const char* colour(validate::Health h) {
         case validate::Health::failed: return "\x1b[31m";
     }
     return "";
+}
+// The latitude a position parameter's metres are taken at: its own reference, or its sensor's latitude.
+std::optional<double> latitude_of(const Engine& e, const Channel& c) {
+    const auto axis = validate::position_axis(c.config().model);
+    if (axis == validate::PositionAxis::latitude) return c.last_expected();
+    if (axis != validate::PositionAxis::longitude) return std::nullopt;
+    const std::string model = validate::latitude_model_of(c.config().model);
+    for (const auto& other : e.channels())
+        if (other.config().model == model) return other.last_expected();
+    return std::nullopt;
 }
 }  // namespace
 
@@ -29,10 +40,16 @@ std::string status_table(const Engine& e) {
         const auto& d = c.last_decision();
         std::string why = validate::reasons_text(v.reasons());
         if (d.substituted) why += std::string(why.empty() ? "" : " ") + (d.fused ? "fused" : "substituted");
-        out += fmt::format("{:<26} {:>12.3f} {:>12.3f} {:>10.3f} {:>8.3f} {:>9.3f} {:>8}  {}{:<8}\x1b[0m {}\n",
-                           c.config().name, c.last_measured(), c.last_expected(), v.residual(), c.last_sigma(),
-                           v.filtered_ratio(), v.counters().samples, colour(v.health()), validate::to_string(v.health()),
-                           why);
+        const auto axis = validate::position_axis(c.config().model);
+        const auto latitude = latitude_of(e, c);
+        const auto residual = validate::metres_text(axis, latitude, v.residual(), 10);
+        const auto sigma = validate::metres_text(axis, latitude, c.last_sigma(), 8);
+        const int digits = axis == validate::PositionAxis::none ? 3 : 6;  // 0.001 deg of latitude is 111 m
+        out += fmt::format("{:<26} {:>12.{}f} {:>12.{}f} {:>10} {:>8} {:>9.3f} {:>8}  {}{:<8}\x1b[0m {}\n",
+                           c.config().name, c.last_measured(), digits, c.last_expected(), digits,
+                           residual ? *residual : fmt::format("{:.{}f}", v.residual(), digits + 1),
+                           sigma ? *sigma : fmt::format("{:.{}f}", c.last_sigma(), digits + 1), v.filtered_ratio(),
+                           v.counters().samples, colour(v.health()), validate::to_string(v.health()), why);
     }
     out += "\n";
     std::vector<NamedCounter> counters;

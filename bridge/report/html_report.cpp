@@ -1,5 +1,7 @@
 #include "bridge/report/html_report.hpp"
 
+#include "bridge/validate/ground_distance.hpp"
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <set>
@@ -98,6 +100,28 @@ std::string faults_table(const RunData& run) {
     return s + "</table>\n";
 }
 
+// The mean reference latitude of a position parameter (its own, or its sensor's latitude parameter's).
+std::optional<double> mean_latitude(const RunData& run, const ParameterData& p) {
+    const auto axis = validate::position_axis(p.info.model);
+    if (axis == validate::PositionAxis::none) return std::nullopt;
+    const std::string model = validate::latitude_model_of(p.info.model);
+    for (const auto& q : run.parameters) {
+        if (q.info.model != model) continue;
+        double sum = 0;
+        std::uint64_t n = 0;
+        for (const auto& b : q.buckets)
+            if (b.n) sum += 0.5 * (b.expected_min + b.expected_max), ++n;
+        if (n) return sum / static_cast<double>(n);
+    }
+    return std::nullopt;
+}
+
+// RMS residual or sigma: metres on the ground for latitude and longitude, the parameter's unit otherwise.
+std::string on_ground(const RunData& run, const ParameterData& p, double value) {
+    const auto metres = validate::metres_text(validate::position_axis(p.info.model), mean_latitude(run, p), value, 0);
+    return metres ? *metres : fmt::format("{:.4g}", value);
+}
+
 std::string budget_table(const RunData& run, const ReportOptions& o) {
     std::string s = fmt::format(
         "<h2>Error budget per sensor</h2>\n<p>A parameter passes when at least {:g} % of its samples "
@@ -119,12 +143,13 @@ std::string budget_table(const RunData& run, const ReportOptions& o) {
                 "class=n>{:g}</td>"
                 "<td class=n>{:.2f} %</td><td class=n>{:.1f} %</td><td class=n>{:.1f} %</td><td "
                 "class=n>{:.1f} %</td>"
-                "<td class=n>{:.2f}</td><td class=n>{:+.2f}</td><td class=n>{:.4g}</td><td "
-                "class=n>{:.4g}</td><td>{} {}</td></tr>\n",
+                "<td class=n>{:.2f}</td><td class=n>{:+.2f}</td><td class=n>{}</td><td "
+                "class=n>{}</td><td>{} {}</td></tr>\n",
                 escape(v.sensor), badge(v.failed == 0), escape(p.info.name), escape(p.info.unit), st.samples,
                 st.counted, p.info.gate_sigma, 100 * st.fraction(st.within_k), 100 * st.fraction(st.within_1),
                 100 * st.fraction(st.within_2), 100 * st.fraction(st.within_3), st.nrms(), st.mean_z(),
-                st.rms_residual(), st.rms_sigma(), badge(p.passed), escape(p.verdict_reason));
+                on_ground(run, p, st.rms_residual()), on_ground(run, p, st.rms_sigma()), badge(p.passed),
+                escape(p.verdict_reason));
         }
     }
     return s + "</table>\n";

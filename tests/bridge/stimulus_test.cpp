@@ -207,11 +207,11 @@ TEST_CASE("bench truth keeps air data consistent: pressure altitude, static pres
 }
 
 namespace hilgate::cli {
-std::optional<std::string> help_topic(std::string_view name);
+std::optional<std::string> help_topic(std::string_view name, std::span<const std::string_view> args);
 }
 
 TEST_CASE("hilgate help stimulus documents every key the parsers accept") {
-    const auto text = cli::help_topic("stimulus");
+    const auto text = cli::help_topic("stimulus", {});
     REQUIRE(text);
     // The keys a reference line documents: its first column, "name" or "a, b, c", before two spaces.
     std::set<std::string> documented;
@@ -231,7 +231,7 @@ TEST_CASE("hilgate help stimulus documents every key the parsers accept") {
     for (auto k : config::key_names(config::config_table("stimulus.quantity"))) CHECK_MESSAGE(has(k), k);
     for (auto k : kProfileKeys) CHECK_MESSAGE(has(k), k);
     for (auto k : kProfileQuantityKeys) CHECK_MESSAGE(has(k), k);
-    CHECK_FALSE(cli::help_topic("no-such-topic"));
+    CHECK_FALSE(cli::help_topic("no-such-topic", {}));
 }
 
 namespace {
