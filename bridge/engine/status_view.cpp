@@ -45,10 +45,11 @@ std::string status_table(const Engine& e) {
         const auto residual = validate::metres_text(axis, latitude, v.residual(), 10);
         const auto sigma = validate::metres_text(axis, latitude, c.last_sigma(), 8);
         const int digits = axis == validate::PositionAxis::none ? 3 : 6;  // 0.001 deg of latitude is 111 m
+        const int fallback_digits = axis == validate::PositionAxis::none ? 3 : 7;  // no latitude: degrees
         out += fmt::format("{:<26} {:>12.{}f} {:>12.{}f} {:>10} {:>8} {:>9.3f} {:>8}  {}{:<8}\x1b[0m {}\n",
                            c.config().name, c.last_measured(), digits, c.last_expected(), digits,
-                           residual ? *residual : fmt::format("{:.{}f}", v.residual(), digits + 1),
-                           sigma ? *sigma : fmt::format("{:.{}f}", c.last_sigma(), digits + 1), v.filtered_ratio(),
+                           residual ? *residual : fmt::format("{:.{}f}", v.residual(), fallback_digits),
+                           sigma ? *sigma : fmt::format("{:.{}f}", c.last_sigma(), fallback_digits), v.filtered_ratio(),
                            v.counters().samples, colour(v.health()), validate::to_string(v.health()), why);
     }
     out += "\n";

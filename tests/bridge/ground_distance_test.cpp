@@ -102,7 +102,9 @@ source = { bus = "nav-429", label = "076", equipment = "gnss" }
     const auto altitude = row_of(table, "gnss_altitude");
     REQUIRE(altitude.size() >= 6);
     CHECK(altitude[4] != "m");
-    CHECK(altitude[1].find('.') == altitude[1].size() - 4);
+    CHECK(altitude[1].find('.') == altitude[1].size() - 4);  // metres, 3 decimals as before
+    CHECK(altitude[3].find('.') == altitude[3].size() - 4);
+    CHECK(altitude[4].find('.') == altitude[4].size() - 4);
 }
 
 TEST_CASE("report: latitude and longitude RMS residual and sigma in metres at the run's latitude") {
