@@ -285,7 +285,8 @@ DESCRIPTION
 
   Modes are configuration: emulated buses (emulate = true) make a simulation; sources without publish
   make a validation run; sources with publish make a man-in-the-middle gateway.
-  See examples/demo.toml (also `hilgate demo --print-config`) for every section.
+  See examples/demo.toml (also `hilgate demo --print-config`) for every section, and `hilgate help config`
+  (docs/configuration.md) for every key.
 
   Threads: the event loop (frames in, decisions, frames out) is the main thread; the recorder's writer,
   MQTT and the Modbus pollers and servers are worker threads named hg-* (see them with top -H). On a bench

@@ -92,7 +92,7 @@ constexpr KeyDoc kFault[] = {
     {"when", "string", "-", "", "a condition that arms it: \"truth.height_m < 300\" (<, <=, >, >=, ==, !=)"},
     {"event", "string", "-", "", "an event that arms it (a GPIO input trigger: \"touchdown\")"},
 };
-constexpr KeyDoc kFaultValue[] = {{"value", "number", "required", "output unit", "the bias, scale factor, noise sigma, stuck value or quantum"}};
+constexpr KeyDoc kFaultValue[] = {{"value", "number", "required", "output unit (scale: a factor)", "the bias, scale factor, noise sigma or quantum"}};
 constexpr KeyDoc kFaultStuck[] = {{"value", "number", "the value at the start", "output unit", "the value it sticks at"}};
 constexpr KeyDoc kFaultDrift[] = {{"rate_per_s", "number", "required", "output unit/s", "drift rate"}};
 constexpr KeyDoc kFaultDelay[] = {{"delay_s", "number", "required", "s", "the output lags the truth by this much (> 0)"}};
@@ -102,8 +102,8 @@ constexpr KeyDoc kFaultSpike[] = {
     {"times_s", "[numbers]", "-", "s", "spikes at these times (probability or times_s)"},
 };
 constexpr KeyDoc kFaultIntermittent[] = {
-    {"on_s", "number", "required", "s", "time on (faulted: dropped out)"},
-    {"off_s", "number", "required", "s", "time off"},
+    {"on_s", "number", "required", "s", "time the output is there, in each cycle"},
+    {"off_s", "number", "required", "s", "time it is dropped, in each cycle"},
 };
 constexpr KeyDoc kFaultOscillation[] = {
     {"value", "number", "required", "output unit", "amplitude"},
@@ -387,7 +387,7 @@ constexpr TableDoc kTables[] = {
     {"sensor", "[[sensor]]", "a [[sensor]]", "a reference model; its type's own keys are in sensor.<type>", kSensor},
     {"fault", "[[fault]]", "a [[fault]]", "the keys every fault takes; its type's own keys are in fault.<type>", kFault},
     {"fault.bias", "[[fault]] type = \"bias\"", "for a 'bias' fault", "a constant offset", kFaultValue},
-    {"fault.scale", "[[fault]] type = \"scale\"", "for a 'scale' fault", "a scale factor error: output x (1 + value)", kFaultValue},
+    {"fault.scale", "[[fault]] type = \"scale\"", "for a 'scale' fault", "a scale factor: output x value", kFaultValue},
     {"fault.noise", "[[fault]] type = \"noise\"", "for a 'noise' fault", "extra white noise of sigma value", kFaultValue},
     {"fault.quantise", "[[fault]] type = \"quantise\"", "for a 'quantise' fault", "the output rounded to value", kFaultValue},
     {"fault.drift", "[[fault]] type = \"drift\"", "for a 'drift' fault", "an offset growing at rate_per_s", kFaultDrift},
