@@ -350,7 +350,7 @@ constexpr KeyDoc kCampaign[] = {
     {"duration_s", "number", "the bench's", "s", "length of each cell"},
 };
 constexpr KeyDoc kAcceptance[] = {
-    {"max_ttd_s", "number", "30", "s", "a fault counts as detected when FAILED within this"},
+    {"max_ttd_s", "number", "10", "s", "a fault counts as detected when FAILED within this after the injection"},
     {"false_alarms", "integer", "0", "", "FAILED transitions no fault explains, allowed per cell"},
     {"p_detect", "number", "1", "", "detection probability a row needs, [0, 1]"},
 };
@@ -361,7 +361,7 @@ constexpr KeyDoc kMatrix[] = {
     {"magnitudes", "[numbers]", "required for types with a magnitude", "", "values of the type's magnitude key"},
     {"magnitude_key", "string", "the type's", "", "which key the magnitudes set (drift: rate_per_s; bias: value; ssm: ssm ...)"},
     {"start_s", "number or [numbers]", "required", "s", "fault start times, one row each"},
-    {"for_s", "number", "-", "s", "fault window length"},
+    {"for_s", "number", "60", "s", "fault window length"},
     {"fault", "table", "-", "", "further [[fault]] keys for every generated fault"},
     {"acceptance", "table", "[acceptance]", "", "this matrix's own acceptance (the acceptance keys)"},
 };
@@ -373,7 +373,7 @@ constexpr KeyDoc kSearch[] = {
     {"resolution", "number", "required", "", "bisect until the interval is this narrow"},
     {"within_s", "number", "[acceptance] max_ttd_s", "s", "detected within this"},
     {"start_s", "number", "required", "s", "fault start"},
-    {"for_s", "number", "-", "s", "fault window length"},
+    {"for_s", "number", "60", "s", "fault window length"},
     {"magnitude_key", "string", "the type's", "", "which key the magnitude sets"},
     {"p_detect", "number", "[acceptance] p_detect", "", "detection probability required"},
     {"fault", "table", "-", "", "further [[fault]] keys"},

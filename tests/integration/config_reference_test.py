@@ -76,6 +76,14 @@ def main():
     for table in docs:
         if table not in tables:
             failures.append(f"section `{table}` documents a table the parser does not have")
+    # Every table id the parsers check keys against exists (a typo there would throw at run time).
+    source = PAGE.parent.parent
+    for f in sorted((source / "bridge").rglob("*.cpp")):
+        for call in re.finditer(r"check_table_keys\([^{;]*\{([^}]*)\}", f.read_text(encoding="utf-8")):
+            for table in re.findall(r'"([^"]+)"(?!\s*\+)', call.group(1)):
+                if table not in tables and not table.endswith("."):
+                    failures.append(f"{f.relative_to(source)}: check_table_keys names table '{table}', "
+                                    "which bridge/config/config_keys.cpp does not have")
     bad = hilgate("help", "config", "no-such-table", check=False)
     if bad.returncode != 2 or "no configuration table 'no-such-table'" not in bad.stderr:
         failures.append(f"an unknown table: exit {bad.returncode}, {bad.stderr.strip()!r}")
