@@ -1,7 +1,7 @@
 #include "bridge/config/config_keys.hpp"
 
-#include <deque>
 #include <fmt/format.h>
+#include <deque>
 #include <stdexcept>
 
 #include "models/sensors/sensor_model.hpp"
@@ -432,10 +432,12 @@ constexpr TableDoc kTables[] = {
 };
 // clang-format on
 
-std::string number_text(double v) { return fmt::format("{}", v); }
+std::string number_text(double v) {
+    return fmt::format("{}", v);
+}
 
 struct Registry {
-    std::deque<std::string> text;        // owns the generated strings
+    std::deque<std::string> text;          // owns the generated strings
     std::deque<std::vector<KeyDoc>> keys;  // one per sensor type
     std::vector<TableDoc> tables;
     Registry() {
@@ -443,7 +445,8 @@ struct Registry {
         for (const auto& type : models::sensor_types()) {
             auto& list = keys.emplace_back();
             for (const auto& p : type.params)
-                list.push_back({p.name, "number", text.emplace_back(number_text(p.default_value)), "", p.doc});
+                list.push_back(
+                    {p.name, "number", text.emplace_back(number_text(p.default_value)), "", p.doc});
             const auto& id = text.emplace_back("sensor." + std::string(type.type));
             const auto& heading = text.emplace_back("[[sensor]] type = \"" + std::string(type.type) + "\"");
             const auto& what = text.emplace_back("for sensor type '" + std::string(type.type) + "'");
@@ -465,7 +468,9 @@ std::string cell(std::string_view s) {
 
 }  // namespace
 
-std::span<const TableDoc> config_tables() { return registry().tables; }
+std::span<const TableDoc> config_tables() {
+    return registry().tables;
+}
 
 const TableDoc* find_config_table(std::string_view id) {
     for (const auto& t : config_tables())
@@ -475,7 +480,8 @@ const TableDoc* find_config_table(std::string_view id) {
 
 const TableDoc& config_table(std::string_view id) {
     if (const TableDoc* t = find_config_table(id)) return *t;
-    throw std::logic_error("no configuration table '" + std::string(id) + "' in bridge/config/config_keys.cpp");
+    throw std::logic_error("no configuration table '" + std::string(id) +
+                           "' in bridge/config/config_keys.cpp");
 }
 
 std::vector<std::string_view> key_names(const TableDoc& table) {
@@ -490,8 +496,9 @@ std::string config_reference(std::string_view id, bool markdown) {
         out += "hilgate help config [TABLE] - every table and key of a bench (and campaign) file\n\n";
         for (const auto& t : config_tables())
             out += fmt::format("  {:<30} {:<36} {}\n", t.id, t.heading, t.summary);
-        out += "\n`hilgate help config TABLE` lists a table's keys: type, default, unit, meaning.\n"
-               "docs/configuration.md is the same reference with examples.\n";
+        out +=
+            "\n`hilgate help config TABLE` lists a table's keys: type, default, unit, meaning.\n"
+            "docs/configuration.md is the same reference with examples.\n";
         return out;
     }
     const TableDoc* t = find_config_table(id);

@@ -11,14 +11,14 @@ namespace hilgate::config {
 
 struct KeyDoc {
     std::string_view key;
-    std::string_view type;           // string, integer, number, bool, CPU list, [strings], table, [[tables]] ...
+    std::string_view type;  // string, integer, number, bool, CPU list, [strings], table, [[tables]] ...
     std::string_view default_value;  // "required", "-" (none: the key is optional and off), or the value
     std::string_view unit;           // "" when the value has none
     std::string_view meaning;        // one line
 };
 
 struct TableDoc {
-    std::string_view id;       // what `hilgate help config ID` takes: "bench", "bus.a429", "binding.can.source"
+    std::string_view id;  // what `hilgate help config ID` takes: "bench", "bus.a429", "binding.can.source"
     std::string_view heading;  // as written in a file: "[bench]", "[[bus]] kind = \"a429\""
     std::string_view what;     // the table in error messages: "[bench]", "an a429 bus"
     std::string_view summary;  // one line

@@ -1,7 +1,7 @@
 #include "bridge/validate/ground_distance.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+#include <cmath>
 #include <numbers>
 
 namespace hilgate::validate {
@@ -34,7 +34,8 @@ double metres_per_degree(PositionAxis axis, double latitude_deg) {
 std::optional<std::string> metres_text(PositionAxis axis, std::optional<double> latitude_deg, double degrees,
                                        int width) {
     if (axis == PositionAxis::none || !latitude_deg || !std::isfinite(*latitude_deg)) return std::nullopt;
-    return fmt::format("{:>{}.2f} m", degrees * metres_per_degree(axis, *latitude_deg), width > 2 ? width - 2 : 0);
+    return fmt::format("{:>{}.2f} m", degrees * metres_per_degree(axis, *latitude_deg),
+                       width > 2 ? width - 2 : 0);
 }
 
 }  // namespace hilgate::validate

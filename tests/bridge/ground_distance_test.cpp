@@ -81,7 +81,8 @@ name = "gnss_altitude"
 model = "gnss.height_m"
 source = { bus = "nav-429", label = "076", equipment = "gnss" }
 )";
-    const auto config = config::parse_bridge_config(toml::parse(text, std::string_view("ground.toml")), "ground.toml");
+    const auto config =
+        config::parse_bridge_config(toml::parse(text, std::string_view("ground.toml")), "ground.toml");
     engine::RunOptions options;
     options.live_status = false;
     engine::Engine e(config, options);
