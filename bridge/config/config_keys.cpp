@@ -1,6 +1,7 @@
 #include "bridge/config/config_keys.hpp"
 
 #include <fmt/format.h>
+#include <algorithm>
 #include <deque>
 #include <stdexcept>
 
@@ -512,9 +513,16 @@ std::string config_reference(std::string_view id, bool markdown) {
     }
     out += fmt::format("{}  ({})\n{}\n\n", t->heading, t->id, t->summary);
     if (t->keys.empty()) out += "  (no keys of its own)\n";
+    std::size_t key_width = 0, type_width = 0, default_width = 0;  // columns as wide as the table's longest
+    for (const auto& k : t->keys) {
+        key_width = std::max(key_width, k.key.size());
+        type_width = std::max(type_width, k.type.size());
+        default_width = std::max(default_width, k.default_value.size());
+    }
     for (const auto& k : t->keys) {
         std::string unit = k.unit.empty() ? "" : " [" + std::string(k.unit) + "]";
-        out += fmt::format("  {:<26} {:<12} {:<14} {}{}\n", k.key, k.type, k.default_value, k.meaning, unit);
+        out += fmt::format("  {:<{}}  {:<{}}  {:<{}}  {}{}\n", k.key, key_width, k.type, type_width,
+                           k.default_value, default_width, k.meaning, unit);
     }
     return out;
 }
