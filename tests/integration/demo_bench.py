@@ -1,12 +1,8 @@
 """The demo bench (examples/demo.toml) moved into a temporary directory, with free ports, so a test can run it
 beside other tests; `bench_keys` are added to its [bench] table."""
-import os, socket
+import os
 
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    return s.getsockname()[1]
+from testlib import free_port
 
 
 def write_demo_bench(d, bench_keys=""):

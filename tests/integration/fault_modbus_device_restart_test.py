@@ -6,32 +6,16 @@ the record's counters account for every poll: polls = ok + exceptions + timeouts
 connect failures, 50 reconnects, and every value polled reached the bridge (values_in = ok, nothing dropped)."""
 import json, os, signal, sqlite3, subprocess, sys, tempfile, time
 
+from testlib import free_port, wait_for
+
 h = os.environ["HILGATE"]
 CYCLES = 50
-
-
-def free_port():
-    import socket
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    return s.getsockname()[1]
 
 
 def fail(msg, out=None):
     if out:
         print(out[-3000:])
     sys.exit("FAIL: " + msg)
-
-
-def wait_for(what, predicate, timeout=60):
-    """Polls predicate() until it returns a true value; the deadline only ends a hung run, it measures nothing."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.05)
-    fail("timed out waiting for " + what)
 
 
 with tempfile.TemporaryDirectory(dir=os.environ.get("HILGATE_BUILD_DIR")) as d:

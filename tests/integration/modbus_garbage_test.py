@@ -10,15 +10,9 @@ import subprocess
 import sys
 import time
 
+from testlib import free_port
+
 HILGATE = os.environ["HILGATE"]
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
 
 
 def request(sock, tid, pdu, unit=1):

@@ -7,6 +7,8 @@ safe state (control off, vent) at the end; a controller that refuses set-points 
 the device stays up); and a controller killed with SIGKILL and restarted (FAILED, reconnected, running again)."""
 import json, os, re, signal, struct, subprocess, sys, tempfile, time
 
+from testlib import wait_for
+
 h, src = os.environ["HILGATE"], os.environ["HILGATE_SOURCE_DIR"]
 controller_py = os.path.join(src, "tests/integration/modbus_pressure_controller.py")
 
@@ -16,17 +18,6 @@ def fail(msg, *files):
         if os.path.exists(f):
             print(f"== {f}\n" + open(f, errors="replace").read()[-3000:])
     sys.exit("FAIL: " + msg)
-
-
-def wait_for(what, predicate, timeout=60):
-    """Polls predicate() until it returns a true value; the deadline only ends a hung run, it measures nothing."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.05)
-    fail("timed out waiting for " + what)
 
 
 def start_controller(d, name, port=0, *extra):
