@@ -82,6 +82,28 @@ BenchConfig parse_bench(const toml::table& doc) {
     return b;
 }
 
+RecordConfig parse_record(const toml::table& doc) {
+    RecordConfig r;
+    const toml::node* node = doc.get("record");
+    if (!node) return r;
+    const toml::table* t = node->as_table();
+    if (!t) fail_at(*node, "[record] is a table");
+    check_keys(*t, {"on_write_failure"}, "[record]");
+    if (const toml::node* f = t->get("on_write_failure")) {
+        const auto text = f->value_exact<std::string>();
+        if (text && *text == "continue") r.on_write_failure = OnWriteFailure::go_on;
+        else if (text && *text == "stop") r.on_write_failure = OnWriteFailure::stop;
+        else fail_at(*f, "on_write_failure is \"continue\" (the run goes on, the loss counted) or \"stop\"");
+    }
+    return r;
+}
+
+}  // namespace
+
+std::string_view to_string(OnWriteFailure f) { return f == OnWriteFailure::stop ? "stop" : "continue"; }
+
+namespace {
+
 BusConfig parse_bus(const toml::table& t) {
     BusConfig b;
     b.file = source_file(t);
@@ -107,7 +129,7 @@ BusConfig parse_bus(const toml::table& t) {
         return b;
     }
     check_keys(t, {"name", "kind", "port", "pty", "baud", "frame", "flow", "framing", "label_order", "byte_order",
-                   "labels", "emulate", "readback"},
+                   "labels", "emulate", "readback", "reopen_max_ms"},
                "an a429 bus");
     b.port = get<std::string>(t, "port").value_or("");
     b.pty = get<std::string>(t, "pty").value_or("");
@@ -125,6 +147,12 @@ BusConfig parse_bus(const toml::table& t) {
     if (b.kind == BusKind::a429 && b.port.empty() == b.pty.empty())
         fail_at(t, "an a429 bus needs exactly one of port = \"/dev/...\" or pty = \"link path\"");
     if (b.emulate && b.pty.empty()) fail_at(*t.get("emulate"), "emulate = true needs a virtual bus (pty = ...)");
+    if (const toml::node* reopen = t.get("reopen_max_ms")) {
+        const auto ms = reopen->value_exact<std::int64_t>();
+        if (!ms || *ms < 10 || *ms > 600000) fail_at(*reopen, "reopen_max_ms is a whole number of milliseconds, 10..600000");
+        if (b.port.empty()) fail_at(*reopen, "reopen_max_ms is for a real port (port = ...): a virtual bus is not unplugged");
+        b.reopen_max_ms = static_cast<int>(*ms);
+    }
     return b;
 }
 
@@ -285,6 +313,7 @@ BridgeConfig parse_bridge_config(toml::table document, std::string path) {
                           "fusion", "stimulus"},
                "the configuration");
     c.bench = parse_bench(document);
+    c.record = parse_record(document);
     c.mqtt = parse_mqtt(document, c.bench);
     if (const toml::array* buses = array_of_tables(document, "bus")) {
         for (const auto& node : *buses) {

@@ -31,6 +31,8 @@ struct BusConfig {
     std::string label_order = "wire";
     std::string byte_order = "little";
     std::string labels_file;  // empty: the built-in label database
+    // A real port (USB converters get unplugged) is reopened with backoff from 100 ms doubling up to this.
+    int reopen_max_ms = 5000;
     // true: hilgate itself plays the sensors on this bus (an emulated converter fed by the models' realisations)
     bool emulate = false;
     // true: hilgate also reads back what it republishes on this virtual bus, as the system under test would
@@ -111,9 +113,18 @@ struct MqttConfig {
     int line = 0;
 };
 
+// [record]: what the run does when the record cannot be written (the disk is full).
+enum class OnWriteFailure : std::uint8_t { go_on, stop };
+struct RecordConfig {
+    // go_on ("continue"): the run goes on, what is not written is counted; stop: the run stops cleanly.
+    OnWriteFailure on_write_failure = OnWriteFailure::go_on;
+};
+std::string_view to_string(OnWriteFailure f);  // "continue" | "stop"
+
 struct BridgeConfig {
     std::string path;  // the main file
     BenchConfig bench;
+    RecordConfig record;
     std::optional<MqttConfig> mqtt;  // present when the configuration has an [mqtt] section
     std::vector<BusConfig> buses;
     std::vector<ParameterConfig> parameters;

@@ -90,9 +90,18 @@ A429Port::A429Port(const config::BusConfig& bus, std::uint16_t index, bool open_
             port_ = std::move(*vbus);
         }
     } else {
+        // It must be there at start-up (exit 2 otherwise); afterwards an unplugged converter is reopened with
+        // backoff while the rest of the bench goes on.
         auto port = serial::open_serial(bus.port, settings);
         if (!port) io_failure(bus, port.error());
-        port_ = std::move(*port);
+        const std::string path = bus.port;
+        const std::chrono::milliseconds most(bus.reopen_max_ms);
+        auto stream = std::make_unique<serial::ReconnectingStream>(
+            path, [path, settings] { return serial::open_serial(path, settings); },
+            serial::Backoff{std::min(std::chrono::milliseconds(100), most), most, 2.0});
+        stream->adopt(std::move(*port));
+        reconnecting_ = stream.get();
+        port_ = std::move(stream);
     }
 }
 
@@ -169,9 +178,32 @@ void A429Port::bind_output(std::size_t parameter, const config::ParameterConfig&
 
 void A429Port::attach(EventLoop& loop, PortHost& host) {
     host_ = &host;
+    loop_ = &loop;
     if (!port_) return;
-    loop.add(port_->fd(), EPOLLIN, [this](std::uint32_t) { on_readable(); });
+    if (reconnecting_) {
+        reconnecting_->on_lost([this](int fd) {
+            loop_->remove(fd);  // before the close: the number may be reused at once
+            watched_fd_ = -1;
+            reader_framer_->restart();
+        });
+        sync_watch();
+        loop.every(20'000'000, [this](std::uint64_t) { on_reopen_timer(); });
+    } else {
+        loop.add(port_->fd(), EPOLLIN, [this](std::uint32_t) { on_readable(); });
+    }
     if (readback_) loop.add(readback_->fd(), EPOLLIN, [this](std::uint32_t) { on_readback(); });
+}
+
+void A429Port::on_reopen_timer() {
+    if (!reconnecting_->connected()) reconnecting_->poll();  // does nothing until the backoff says so
+    sync_watch();
+}
+
+void A429Port::sync_watch() {
+    if (watched_fd_ < 0 && reconnecting_->connected()) {
+        watched_fd_ = port_->fd();
+        loop_->add(watched_fd_, EPOLLIN, [this](std::uint32_t) { on_readable(); });
+    }
 }
 
 void A429Port::counters(std::vector<NamedCounter>& out) const {
@@ -189,6 +221,14 @@ void A429Port::counters(std::vector<NamedCounter>& out) const {
                            {"out_of_range", c.out_of_range},
                            {"write_drops", c.write_drops},
                            {"read_errors", c.read_errors}});
+    if (reconnecting_) {
+        const auto& r = reconnecting_->counters();
+        out.insert(out.end(), {{"connected", reconnecting_->connected() ? 1u : 0u},
+                               {"disconnects", r.disconnects},
+                               {"reopens", r.reopens},
+                               {"failed_opens", r.failed_opens},
+                               {"bytes_dropped_unplugged", r.bytes_dropped}});
+    }
     if (!readback_) return;
     const auto& r = readback_counters_;
     out.insert(out.end(), {{"readback_words", r.words},

@@ -13,6 +13,7 @@
 #include "drivers/arinc429/codec.hpp"
 #include "drivers/arinc429/framer.hpp"
 #include "drivers/serial/byte_stream.hpp"
+#include "drivers/serial/reconnecting_stream.hpp"
 #include "drivers/units.hpp"
 
 namespace hilgate::engine {
@@ -75,6 +76,10 @@ private:
         bool circular;
     };
     void on_word(const a429::ReceivedWord& w) override;
+    // A real port that was unplugged: reopen attempts from a timer; the loop forgets the old fd when it goes
+    // (the framer restarts, so no word mixes both sides) and watches the new one after a reopen.
+    void on_reopen_timer();
+    void sync_watch();
     Bound resolve(std::size_t parameter, const config::Binding& b, bool output) const;
     // Frames bound for one stream, written once per event-loop turn; the frame ends say what a short write lost.
     struct OutBuffer {
@@ -90,6 +95,9 @@ private:
 
     a429::LabelDb db_;
     std::unique_ptr<serial::ByteStream> port_;      // the bridge's end
+    serial::ReconnectingStream* reconnecting_ = nullptr;  // port_ when it is a real port (reopened when unplugged)
+    EventLoop* loop_ = nullptr;
+    int watched_fd_ = -1;
     std::unique_ptr<serial::ByteStream> far_end_;   // the emulated converter's end (emulated buses only)
     std::unique_ptr<a429::Framer> reader_framer_, writer_framer_;
     struct ReadbackSink;

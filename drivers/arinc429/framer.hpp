@@ -55,6 +55,9 @@ class Framer {
     virtual void feed(std::span<const std::byte> bytes, WordSink& sink) = 0;
     // The caller saw the line go quiet (inter-byte silence): a partial frame is dropped and counted.
     virtual void gap() {}
+    // The stream started again (the device was unplugged and reopened): a partial frame from before is dropped
+    // and counted, so no word is made of bytes from both sides; the first bytes after may join a frame half-way.
+    virtual void restart() { gap(); }
 
     // Writes one frame for `word` into `out`; returns the bytes written, 0 if `out` is too small or the word
     // cannot be represented (e.g. a channel the framing has no bits for).

@@ -117,6 +117,15 @@ void AsciiLineFramer::append(const char* from, const char* to) {
     }
 }
 
+void AsciiLineFramer::restart() {
+    if (length_ > 0 && !overflow_) {  // a line cut short by the unplug
+        ++counters_.framing_errors;
+        counters_.garbage_bytes += length_;
+    }
+    length_ = 0;
+    overflow_ = true;  // skipped to the next end of line: the first bytes after may be the tail of a line
+}
+
 void AsciiLineFramer::end_of_line(WordSink& sink) {
     const std::size_t length = length_;
     const bool overflow = overflow_;

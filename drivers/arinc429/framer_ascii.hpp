@@ -20,6 +20,7 @@ class AsciiLineFramer final : public Framer {
     explicit AsciiLineFramer(FramerOptions options = {}) : Framer(options) {}
     std::string_view name() const override { return "ascii"; }
     void feed(std::span<const std::byte> bytes, WordSink& sink) override;
+    void restart() override;
     std::size_t encode(const ReceivedWord& word, std::span<std::byte> out) const override;
     std::size_t max_frame_bytes() const override { return 23; }  // "A E57E40C1 4294967295\r\n"
 

@@ -39,6 +39,14 @@ void CobsTimestampFramer::feed(std::span<const std::byte> bytes, WordSink& sink)
     }
 }
 
+void CobsTimestampFramer::restart() {
+    if (length_ > 0 && synced_ && !overflow_) ++counters_.framing_errors;  // a frame cut short by the unplug
+    counters_.garbage_bytes += length_;
+    length_ = 0;
+    overflow_ = false;
+    synced_ = false;  // until the next delimiter, bytes belong to a frame we joined half-way
+}
+
 void CobsTimestampFramer::end_of_frame(WordSink& sink) {
     const std::size_t length = length_;
     const bool overflow = overflow_;

@@ -18,6 +18,7 @@ class CobsTimestampFramer final : public Framer {
     explicit CobsTimestampFramer(FramerOptions options = {}) : Framer(options) {}
     std::string_view name() const override { return "cobs"; }
     void feed(std::span<const std::byte> bytes, WordSink& sink) override;
+    void restart() override;
     std::size_t encode(const ReceivedWord& word, std::span<std::byte> out) const override;
     std::size_t max_frame_bytes() const override { return kFrameBytes; }
 

@@ -16,6 +16,13 @@ ReconnectingStream::ReconnectingStream(std::string path, Opener opener, Backoff 
     next_attempt_ = now_();
 }
 
+void ReconnectingStream::adopt(std::unique_ptr<ByteStream> opened) {
+    stream_ = std::move(opened);
+    ++generation_;
+    ever_opened_ = true;
+    delay_ = backoff_.initial;
+}
+
 bool ReconnectingStream::poll() {
     if (stream_) return true;
     const auto now = now_();
@@ -40,6 +47,7 @@ bool ReconnectingStream::poll() {
 }
 
 void ReconnectingStream::lost(const IoError& error) {
+    if (on_lost_) on_lost_(stream_->fd());
     stream_.reset();
     ++counters_.disconnects;
     next_attempt_ = now_() + delay_;

@@ -38,6 +38,10 @@ class ReconnectingStream final : public ByteStream {
     tl::expected<std::size_t, IoError> write(std::span<const std::byte> in) override;
     std::string_view path() const override { return path_; }
 
+    // Called with the fd of a stream that went away, just before it is closed (an event loop forgets it).
+    void on_lost(std::function<void(int fd)> f) { on_lost_ = std::move(f); }
+    // Takes a stream opened by the caller as the first open (a device that must be there at start-up).
+    void adopt(std::unique_ptr<ByteStream> opened);
     // Tries to (re)open when an attempt is due; returns true when connected afterwards.
     bool poll();
     bool connected() const { return stream_ != nullptr; }
@@ -53,6 +57,7 @@ class ReconnectingStream final : public ByteStream {
     Backoff backoff_;
     Now now_;
     Log log_;
+    std::function<void(int)> on_lost_;
     std::unique_ptr<ByteStream> stream_;
     Clock::time_point next_attempt_{};
     std::chrono::milliseconds delay_;

@@ -257,6 +257,29 @@ TEST_CASE("raw: both byte orders, realigned at a gap after garbage") {
     CHECK(std::vector<std::byte>(out.begin(), out.end()) == bytes({0xE5, 0x7E, 0x40, 0xC1}));
 }
 
+TEST_CASE("restart after a reopen: no word is made of bytes from before and after") {
+    // The head of one frame, then (the device reopened) the tail of another: together they have the length of
+    // a frame, so without restart() they would decode as one word mixed from both.
+    for (const char* name : {"cobs", "ascii", "sync7"}) {  // raw has no frame start to find again
+        CAPTURE(name);
+        auto f = framer(name);
+        std::array<std::byte, 32> a{}, b{};
+        const std::size_t n = f->encode({kAlt, 0, 1000u}, a);
+        REQUIRE(f->encode({0x60000083u, 0, 2000u}, b) == n);
+        Collect sink;
+        f->feed(std::span(a.data(), n), sink);  // one whole frame first: the framer is in sync
+        const std::size_t head = n / 2;
+        f->feed(std::span(a.data(), head), sink);
+        f->restart();
+        f->feed(std::span(b.data() + head, n - head), sink);
+        f->feed(std::span(b.data(), n), sink);
+        REQUIRE(sink.words.size() == 2);
+        CHECK(sink.words[0].word == kAlt);
+        CHECK(sink.words[1].word == 0x60000083u);
+        CHECK(f->counters().framing_errors == 1);  // the frame the unplug cut short
+    }
+}
+
 TEST_CASE("factory: names, and an unknown name lists the known ones") {
     for (const auto name : framer_names()) CHECK(framer(name)->name() == name);
     const auto bad = make_framer("slip");
