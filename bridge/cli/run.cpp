@@ -98,7 +98,11 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
         db_path = options.record.empty() ? default_record_path(config) : options.record;
         if (const auto dir = std::filesystem::path(db_path).parent_path(); !dir.empty())
             std::filesystem::create_directories(dir);
-        recorder = record::SqliteRecorder::open(db_path, config);
+        record::RecorderOptions record_options;
+        record_options.stop_on_write_failure = config.record.on_write_failure == config::OnWriteFailure::stop;
+        if (record_options.stop_on_write_failure)  // from the writer thread: the engine stops on its own
+            record_options.on_write_failure = [&e] { e.post([&e] { e.request_stop(); }); };
+        recorder = record::SqliteRecorder::open(db_path, config, record_options);
         e.add_observer(recorder.get());
     }
     std::unique_ptr<mqtt::MqttPublisher> mqtt;
@@ -133,7 +137,8 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
     e.run();
     std::cout << (tty ? "\x1b[H\x1b[2J" : "") << engine::status_table(e) << '\n';
     auto summary = engine::summarise(e);
-    if (e.interrupted()) summary.stopped_early();
+    const bool record_stopped = recorder && recorder->failed() && config.record.on_write_failure == config::OnWriteFailure::stop;
+    if (e.interrupted() || record_stopped) summary.stopped_early();
     std::cout << summary.text() << engine::substitutions_text(e);
     if (!e.stimuli().empty()) {
         const auto faults = e.stimuli().faults();
@@ -142,6 +147,9 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
         for (const auto& f : faults) std::cout << "  " << f << '\n';
     }
     if (e.interrupted()) std::cout << "(stopped by signal at t = " << e.now_s() << " s)\n";
+    if (record_stopped)
+        std::cout << "(stopped at t = " << e.now_s() << " s: the record could not be written, [record] "
+                  << "on_write_failure = \"stop\")\n";
     if (mqtt) {
         const auto c = mqtt->counters();
         std::cout << "MQTT: " << c.published << " published, " << c.throttled << " throttled, " << c.dropped
@@ -154,11 +162,18 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
         } catch (const record::RecordError& err) {  // disk full: what was committed stays readable
             const auto c = recorder->counters();
             std::cerr << "hilgate: the record could not be finished (" << err.what() << "): it holds "
-                      << c.samples_written << " samples committed before the failure, " << c.samples_unwritten
-                      << " unwritten, " << c.samples_dropped << " dropped; no report\n";
+                      << c.samples_written << " samples committed before the failure (up to t = "
+                      << recorder->committed_until_s() << " s), " << c.samples_unwritten << " unwritten, "
+                      << c.samples_dropped << " dropped; no report\n";
             return 1;
         }
         const auto c = recorder->counters();
+        if (c.write_errors) {  // finished after all, but with a hole: say so, no report of a partial run
+            std::cerr << "hilgate: the record is incomplete (" << recorder->failure() << "): "
+                      << c.samples_unwritten << " samples and " << c.frames_unwritten
+                      << " frames were not written; no report\n";
+            return 1;
+        }
         write_report(db_path);
         const auto base = std::filesystem::path(db_path).replace_extension("").string();
         std::cout << "Record: " << db_path << " (" << c.samples_written << " samples, " << c.samples_dropped
@@ -293,8 +308,26 @@ DESCRIPTION
   frame_path_priority = 1..99 runs the event loop at SCHED_FIFO (root or CAP_SYS_NICE). A CPU the
   machine does not have, or a priority not permitted, stops the run at start with exit 2.
 
+RECORD
+  The run is recorded into one SQLite file (--record FILE, else [bench] run_dir), with an HTML report
+  beside it. When SQLite refuses a batch (the disk is full) the run says so once on stderr, and
+  `hilgate ctl SOCKET status` shows "record": {"state": "failed", "error", "committed_until_s" (where the
+  record ends), samples_/frames_written, _unwritten, _dropped, write_errors}; "state" is "recording" before.
+  The record stays readable up to the failure. What happens next is the [record] table's choice:
+    [record]
+    on_write_failure = "continue"   # default: the run goes on, what is not written is counted
+    on_write_failure = "stop"       # the run stops cleanly (summary printed) as if its duration ended
+  Either way the run then exits 1: the record could not be finished (meta.complete = 0), no report.
+
+SERIAL PORTS
+  An a429 bus on a real port (port = "/dev/ttyUSB0") must be there at start; when it is unplugged later,
+  the run goes on and reopens it with backoff from 100 ms doubling up to reopen_max_ms (default 5000;
+  10..600000). The bus counts disconnects, reopens, failed_opens, bytes_dropped_unplugged (writes while
+  away) and shows connected = 0/1; a frame cut short by the unplug is a framing error, never a word.
+
 EXIT STATUS
-  0 the run ended; 2 the configuration is wrong (file:line: message) or a device cannot be opened.
+  0 the run ended; 1 the record could not be written or finished; 2 the configuration is wrong
+  (file:line: message) or a device cannot be opened.
 )";
 }
 

@@ -67,8 +67,18 @@ Json status_json(const Engine& e) {
             for (const auto& c : stimulus::named_counters(d.worker->counters())) device[std::string(c.name)] = c.value;
         stimuli.push_back(std::move(device));
     }
-    return Json{{"ok", true},       {"t_s", e.now_s()}, {"parameters", params},
-                {"buses", buses},   {"stimuli", stimuli}};
+    Json reply{{"ok", true}, {"t_s", e.now_s()}, {"parameters", params}, {"buses", buses}, {"stimuli", stimuli}};
+    for (const RunObserver* o : e.observers()) {
+        ObserverStatus s;
+        if (!o->status(s)) continue;
+        Json part{{"state", s.state}};
+        if (!s.error.empty()) part["error"] = s.error;
+        for (const auto& [name, text] : s.texts) part[std::string(name)] = text;
+        for (const auto& [name, value] : s.values) part[std::string(name)] = value;
+        for (const auto& [name, value] : s.counters) part[std::string(name)] = value;
+        reply[s.name] = std::move(part);
+    }
+    return reply;
 }
 
 // "target=adc.cas_mps type=bias value=5 for_s=30" -> a [[fault]] table, times made absolute from now.

@@ -45,6 +45,9 @@ public:
     void post(std::function<void()> f);
     // Recorders and publishers; not owned; called on the frame path (see observer.hpp).
     void add_observer(RunObserver* o) { observers_.push_back(o); }
+    const std::vector<RunObserver*>& observers() const { return observers_; }
+    // Ends the run at the next loop turn, as the duration would (from the engine's thread; else post() it).
+    void request_stop() { loop_.stop(); }
 
     // What happened, for the status view, the summary and the record.
     double now_s() const { return now_s_; }

@@ -5,7 +5,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "bridge/engine/channel.hpp"
 #include "bridge/engine/frame_record.hpp"
@@ -65,6 +68,16 @@ struct StimulusRecord {
 };
 const char* to_string(StimulusRecord::Kind k);
 
+// What `ctl status` shows of an observer under `name` ("record"): its state, what went wrong, its counters.
+struct ObserverStatus {
+    std::string name;
+    std::string state;
+    std::string error;  // empty: nothing
+    std::vector<std::pair<std::string_view, std::string>> texts;
+    std::vector<std::pair<std::string_view, double>> values;
+    std::vector<std::pair<std::string_view, std::uint64_t>> counters;
+};
+
 class RunObserver {
   public:
     virtual ~RunObserver() = default;
@@ -76,6 +89,8 @@ class RunObserver {
     virtual void on_frame(const FrameRecord&) {}
     // Stimulus readbacks, states and traffic (the recorder keeps them; others may ignore them).
     virtual void on_stimulus(const StimulusRecord&) {}
+    // Its part of the live status; false: it has none. Called on the engine's thread.
+    virtual bool status(ObserverStatus&) const { return false; }
 };
 
 }  // namespace hilgate::engine

@@ -2,6 +2,7 @@
 #include <pthread.h>
 #include <sched.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -134,7 +135,11 @@ void SqliteRecorder::writer_loop() {
         std::size_t rows = 0, n = 0, frames = 0;
         try {
             db_->exec("BEGIN");
-            n = samples_.drain(options_.batch_rows, [&](const engine::SampleRecord& s) { q.samples.add(s); });
+            double until_s = committed_until_s_.load(std::memory_order_relaxed);
+            n = samples_.drain(options_.batch_rows, [&](const engine::SampleRecord& s) {
+                q.samples.add(s);
+                until_s = std::max(until_s, s.t_capture_s);
+            });
             q.samples.flush();
             frames = frames_.drain(options_.batch_rows, [&](const engine::FrameRecord& f) { q.frames.add(f); });
             q.frames.flush();
@@ -161,14 +166,26 @@ void SqliteRecorder::writer_loop() {
             }));
             db_->exec("COMMIT");
             written_.fetch_add(n, std::memory_order_relaxed);
+            committed_until_s_.store(until_s, std::memory_order_relaxed);
             frames_written_.fetch_add(frames, std::memory_order_relaxed);
             if (rows) batches_.fetch_add(1, std::memory_order_relaxed);
         } catch (const RecordError& e) {
             // Said once; the batch's rows are dropped and counted as such (disk full: the record ends here).
-            if (write_errors_.fetch_add(1, std::memory_order_relaxed) == 0)
-                std::cerr << "hilgate: record " << e.what()
-                          << ": the record ends here; the run goes on, its samples and frames counted as unwritten"
+            const bool first = write_errors_.load(std::memory_order_relaxed) == 0;
+            if (first) {
+                const std::lock_guard lock(failure_mutex_);
+                failure_ = e.what();
+            }
+            write_errors_.fetch_add(1, std::memory_order_release);
+            if (first) {
+                std::cerr << "hilgate: record " << e.what() << ": the record ends here (t = "
+                          << committed_until_s_.load(std::memory_order_relaxed) << " s); "
+                          << (options_.stop_on_write_failure
+                                  ? "the run stops ([record] on_write_failure = \"stop\")"
+                                  : "the run goes on, its samples and frames counted as unwritten")
                           << std::endl;
+                if (options_.on_write_failure) options_.on_write_failure();
+            }
             unwritten_.fetch_add(n, std::memory_order_relaxed);
             frames_unwritten_.fetch_add(frames, std::memory_order_relaxed);
             q.samples.discard();  // a failed batch is not retried half-written

@@ -210,6 +210,25 @@ RecorderCounters SqliteRecorder::counters() const {
     return c;
 }
 
+std::string SqliteRecorder::failure() const {
+    const std::lock_guard lock(failure_mutex_);
+    return failure_;
+}
+
+bool SqliteRecorder::status(engine::ObserverStatus& out) const {
+    const RecorderCounters c = counters();
+    out.name = "record";
+    out.state = c.write_errors ? "failed" : "recording";
+    out.error = failure();
+    out.texts = {{"on_write_failure", options_.stop_on_write_failure ? "stop" : "continue"}};
+    out.values = {{"committed_until_s", committed_until_s()}};
+    out.counters = {{"samples_written", c.samples_written},     {"samples_unwritten", c.samples_unwritten},
+                    {"samples_dropped", c.samples_dropped},     {"frames_written", c.frames_written},
+                    {"frames_unwritten", c.frames_unwritten}, {"frames_dropped", c.frames_dropped},
+                    {"write_errors", c.write_errors}};
+    return true;
+}
+
 void SqliteRecorder::stop_writer() {
     if (!writer_.joinable()) return;
     {
@@ -230,7 +249,7 @@ void SqliteRecorder::finish(const RunTotals& totals, const engine::Summary& summ
     if (finished_) return;
     finished_ = true;
     stop_writer();
-    write_end(totals, summary, true);
+    write_end(totals, summary, write_errors_.load() == 0);  // a record with a hole is not complete
 }
 
 }  // namespace hilgate::record

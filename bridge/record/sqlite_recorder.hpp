@@ -6,6 +6,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -35,6 +36,10 @@ struct RecorderOptions {
     // A live run's writer runs at SCHED_IDLE, so its batches never delay the frame path's thread on a shared
     // core; while a queue is over half full it is back at normal priority (it must not starve into drops).
     bool wait_when_full = false;
+    // What the run does when SQLite refuses a batch ([record] on_write_failure): go on (counted), or stop.
+    bool stop_on_write_failure = false;
+    // Called once, from the writer thread, at the first refused batch (the run stops on it when it should).
+    std::function<void()> on_write_failure;
 };
 
 struct RecorderCounters {
@@ -96,6 +101,12 @@ class SqliteRecorder final : public engine::RunObserver {
 
     // A snapshot; exact after finish().
     RecorderCounters counters() const;
+    // SQLite refused a batch (disk full): the record ends at committed_until_s(), the error says why.
+    bool failed() const { return write_errors_.load(std::memory_order_acquire) > 0; }
+    std::string failure() const;
+    double committed_until_s() const { return committed_until_s_.load(std::memory_order_relaxed); }
+    // `ctl status`: "record": state recording | failed, the error, where the record ends, the counters.
+    bool status(engine::ObserverStatus& out) const override;
     const std::string& path() const { return path_; }
 
   private:
@@ -134,6 +145,9 @@ class SqliteRecorder final : public engine::RunObserver {
     std::atomic<std::uint64_t> frames_queued_{0}, frames_dropped_{0};
     std::atomic<std::uint64_t> written_{0}, events_written_{0}, frames_written_{0}, batches_{0},
         write_errors_{0}, unwritten_{0}, frames_unwritten_{0};
+    std::atomic<double> committed_until_s_{0};  // the latest capture time in a committed batch
+    mutable std::mutex failure_mutex_;
+    std::string failure_;  // the first refused batch's error
     std::mutex wake_mutex_;
     std::condition_variable wake_;
     std::atomic<bool> kick_{false};  // a producer asks for a batch now (the waits never miss the flag)
