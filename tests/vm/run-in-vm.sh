@@ -10,6 +10,10 @@ usage: run-in-vm.sh [options] -- COMMAND [ARG...]
   --uart-pair       add two 16550 UARTs joined to each other: guest ttyS1 <-> ttyS2
   --ftdi SERIAL     add an emulated FTDI FT232 USB serial adapter (0403:6001) with this serial number; the guest
                     sees /dev/ttyUSB0, and what it writes lands in $HILGATE_VM_RUN/ftdi.out
+  --ftdi-feed       the FTDI adapter's chardev is a unix socket server at $HILGATE_VM_RUN/ftdi.sock instead: what
+                    a host process writes there the guest reads (qemu device id ftdi0, chardev id ftdi)
+  --host SCRIPT     run SCRIPT (bash, or python3 for *.py) on the host while the VM runs (relative: to tests/vm), with HILGATE_VM_RUN
+                    and HILGATE_VM_QMP (the VM's QMP socket); its exit code counts as much as COMMAND's
   --env NAME        pass the host's environment variable NAME into the VM (repeatable; HILGATE* always pass)
   --smp N           guest CPUs (default 2)
   --memory MB       guest memory (default 1024)
@@ -20,13 +24,15 @@ Exit: COMMAND's exit code; 125 if the VM could not be prepared or did not report
 USAGE
 }
 
-VCAN=4 UART_PAIR=0 FTDI="" SMP=2 MEMORY=1024 TIMEOUT=900 KEEP=0 ENV_NAMES=()
+VCAN=4 UART_PAIR=0 FTDI="" FTDI_FEED=0 HOST_SCRIPT="" SMP=2 MEMORY=1024 TIMEOUT=900 KEEP=0 ENV_NAMES=()
 DIR="${HILGATE_VM_DIR:-${HILGATE_BUILD_DIR:+$HILGATE_BUILD_DIR/vm}}"
 while [[ $# -gt 0 ]]; do
     case "$1" in
         --vcan) VCAN="$2"; shift 2 ;;
         --uart-pair) UART_PAIR=1; shift ;;
         --ftdi) FTDI="$2"; shift 2 ;;
+        --ftdi-feed) FTDI_FEED=1; shift ;;
+        --host) HOST_SCRIPT="$2"; shift 2 ;;
         --env) ENV_NAMES+=("$2"); shift 2 ;;
         --smp) SMP="$2"; shift 2 ;;
         --memory) MEMORY="$2"; shift 2 ;;
@@ -39,8 +45,11 @@ while [[ $# -gt 0 ]]; do
     esac
 done
 [[ $# -gt 0 ]] || { usage >&2; exit 125; }
+[[ "$FTDI_FEED" == 0 || -n "$FTDI" ]] || { echo "run-in-vm.sh: --ftdi-feed needs --ftdi SERIAL" >&2; exit 125; }
 [[ -n "$DIR" ]] || { echo "run-in-vm.sh: set --dir or HILGATE_BUILD_DIR (the VM cannot use /tmp)" >&2; exit 125; }
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+if [[ -n "$HOST_SCRIPT" && "$HOST_SCRIPT" != /* && ! -f "$HOST_SCRIPT" ]]; then HOST_SCRIPT="$HERE/$HOST_SCRIPT"; fi
+[[ -z "$HOST_SCRIPT" || -f "$HOST_SCRIPT" ]] || { echo "run-in-vm.sh: no host script $HOST_SCRIPT" >&2; exit 125; }
 mkdir -p "$DIR"
 DIR="$(cd "$DIR" && pwd)"
 
@@ -170,14 +179,44 @@ if [[ "$UART_PAIR" == 1 ]]; then
            -chardev "socket,id=uart2,path=$RUN/uart.sock" -serial chardev:uart2)
 fi
 if [[ -n "$FTDI" ]]; then
-    QEMU+=(-device qemu-xhci,id=xhci -chardev "file,id=ftdi,path=$RUN/ftdi.out"
-           -device "usb-serial,bus=xhci.0,chardev=ftdi,serial=$FTDI")
+    # A socket chardev is open only while a client is connected: always-plugged keeps the adapter attached.
+    if [[ "$FTDI_FEED" == 1 ]]; then
+        QEMU+=(-device qemu-xhci,id=xhci -chardev "socket,id=ftdi,path=$RUN/ftdi.sock,server=on,wait=off"
+               -device "usb-serial,id=ftdi0,bus=xhci.0,chardev=ftdi,serial=$FTDI,always-plugged=on")
+    else
+        QEMU+=(-device qemu-xhci,id=xhci -chardev "file,id=ftdi,path=$RUN/ftdi.out"
+               -device "usb-serial,id=ftdi0,bus=xhci.0,chardev=ftdi,serial=$FTDI")
+    fi
+fi
+# The host half of a test drives the VM from outside (QMP: device_del / device_add) beside the guest's half;
+# the two meet through files in $RUN.
+host_pid=""
+if [[ -n "$HOST_SCRIPT" ]]; then
+    QEMU+=(-qmp "unix:$RUN/qmp.sock,server=on,wait=off")
+    (
+        for _ in $(seq 600); do [[ -S "$RUN/qmp.sock" ]] && break; sleep 0.1; done
+        interpreter=bash
+        [[ "$HOST_SCRIPT" == *.py ]] && interpreter=/usr/bin/python3
+        HILGATE_VM_RUN="$RUN" HILGATE_VM_QMP="$RUN/qmp.sock" "$interpreter" "$HOST_SCRIPT"
+    ) &
+    host_pid=$!
 fi
 
 set +e
 timeout --foreground -k 10 "$TIMEOUT" "${QEMU[@]}" </dev/null
 qemu_rc=$?
+host_rc=0
+if [[ -n "$host_pid" ]]; then
+    # the VM is gone: a host half still waiting for it gives up within a few seconds (it watches the QMP socket)
+    for _ in $(seq 100); do kill -0 "$host_pid" 2>/dev/null || break; sleep 0.1; done
+    kill "$host_pid" 2>/dev/null
+    wait "$host_pid"
+    host_rc=$?
+fi
 set -e
 [[ "$qemu_rc" == 124 ]] && { echo "run-in-vm.sh: VM timed out after ${TIMEOUT}s" >&2; exit 124; }
 [[ -f "$RUN/rc" ]] || { echo "run-in-vm.sh: the VM reported no exit code (qemu exit $qemu_rc)" >&2; exit 125; }
-exit "$(cat "$RUN/rc")"
+guest_rc="$(cat "$RUN/rc")"
+[[ "$guest_rc" != 0 ]] && exit "$guest_rc"
+[[ "$host_rc" != 0 ]] && { echo "run-in-vm.sh: the host half failed (exit $host_rc)" >&2; exit "$host_rc"; }
+exit 0
