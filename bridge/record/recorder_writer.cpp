@@ -133,7 +133,17 @@ void SqliteRecorder::writer_loop() {
     for (;;) {
         const bool stopping = stop_.load(std::memory_order_acquire);
         std::size_t rows = 0, n = 0, frames = 0;
-        try {
+        if (write_errors_.load(std::memory_order_acquire) > 0) {
+            // The record ended at the first refused batch: a later one that happens to fit would leave a hole
+            // and a record that goes on past where the run said it ends. The rest is counted, not written.
+            n = samples_.drain(options_.batch_rows, [](const engine::SampleRecord&) {});
+            frames = frames_.drain(options_.batch_rows, [](const engine::FrameRecord&) {});
+            const std::size_t events = events_.drain(options_.batch_rows, [](const Event&) {});
+            unwritten_.fetch_add(n, std::memory_order_relaxed);
+            frames_unwritten_.fetch_add(frames, std::memory_order_relaxed);
+            events_unwritten_.fetch_add(events, std::memory_order_relaxed);
+            rows = std::max({n, frames, events});
+        } else try {
             db_->exec("BEGIN");
             double until_s = committed_until_s_.load(std::memory_order_relaxed);
             n = samples_.drain(options_.batch_rows, [&](const engine::SampleRecord& s) {
@@ -226,6 +236,7 @@ void SqliteRecorder::write_end(const RunTotals& totals, const engine::Summary& s
     put_counter("recorder", "write_errors", c.write_errors);
     put_counter("recorder", "samples_unwritten", c.samples_unwritten);
     put_counter("recorder", "frames_unwritten", c.frames_unwritten);
+    put_counter("recorder", "events_unwritten", c.events_unwritten);
     put_counter("recorder", "writer_promotions", c.writer_promotions);
     for (const auto& row : totals.counters) put_counter(row.scope, row.name, row.value);
 
@@ -254,6 +265,7 @@ void SqliteRecorder::write_end(const RunTotals& totals, const engine::Summary& s
     put("end_s", std::to_string(totals.end_s));
     put("interrupted", totals.interrupted ? "1" : "0");
     put("complete", complete ? "1" : "0");
+    if (c.write_errors) put("record_ends_s", std::to_string(committed_until_s()));  // the first refused batch
     if (complete) {
         put("verdict", std::string(summary.verdict()));
         put("summary_text", summary.text());

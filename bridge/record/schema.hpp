@@ -40,7 +40,8 @@
 // The recorder's own counters (scope 'recorder'): samples_queued, samples_written, samples_dropped (queue
 // full), events_dropped, frames_queued, frames_written, frames_dropped, batches, max_queue_fill,
 // write_errors, writer_promotions (a queue passed half full: the SCHED_IDLE writer went back to normal
-// priority). Schema 2 added buses and frames (one row per frame); schema 3 packs the frames into
+// priority), samples_unwritten, frames_unwritten, events_unwritten (refused by SQLite, or after the first
+// refused batch: the record ends there, meta record_ends_s says at which capture time). Schema 2 added buses and frames (one row per frame); schema 3 packs the frames into
 // frame_blocks and adds samples.silent and t_decided_s (schema 2 records are still read); schema 4 adds stimulus,
 // and reasons bit 128 (stimulus: the sample was not judged while its stimulus was not settled). A run whose
 // samples_dropped is not 0 says so in the report.

@@ -207,6 +207,7 @@ RecorderCounters SqliteRecorder::counters() const {
     c.writer_promotions = promotions_.load();
     c.samples_unwritten = unwritten_.load();
     c.frames_unwritten = frames_unwritten_.load();
+    c.events_unwritten = events_unwritten_.load();
     return c;
 }
 
@@ -225,7 +226,7 @@ bool SqliteRecorder::status(engine::ObserverStatus& out) const {
     out.counters = {{"samples_written", c.samples_written},     {"samples_unwritten", c.samples_unwritten},
                     {"samples_dropped", c.samples_dropped},     {"frames_written", c.frames_written},
                     {"frames_unwritten", c.frames_unwritten}, {"frames_dropped", c.frames_dropped},
-                    {"write_errors", c.write_errors}};
+                    {"events_unwritten", c.events_unwritten}, {"write_errors", c.write_errors}};
     return true;
 }
 

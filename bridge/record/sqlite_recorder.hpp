@@ -58,6 +58,7 @@ struct RecorderCounters {
     std::uint64_t writer_promotions = 0;  // times a queue passed half full and the writer left SCHED_IDLE
     // Queued, but in a batch SQLite refused: queued = written + unwritten (offered = queued + dropped).
     std::uint64_t samples_unwritten = 0, frames_unwritten = 0;
+    std::uint64_t events_unwritten = 0;  // after the first refused batch nothing more is written
 };
 
 // A counter row: scope ("engine", "bus:adc-429", "parameter:mach"), name, value.
@@ -144,7 +145,7 @@ class SqliteRecorder final : public engine::RunObserver {
     std::atomic<std::uint64_t> queued_{0}, dropped_{0}, events_dropped_{0}, max_fill_{0};
     std::atomic<std::uint64_t> frames_queued_{0}, frames_dropped_{0};
     std::atomic<std::uint64_t> written_{0}, events_written_{0}, frames_written_{0}, batches_{0},
-        write_errors_{0}, unwritten_{0}, frames_unwritten_{0};
+        write_errors_{0}, unwritten_{0}, frames_unwritten_{0}, events_unwritten_{0};
     std::atomic<double> committed_until_s_{0};  // the latest capture time in a committed batch
     mutable std::mutex failure_mutex_;
     std::string failure_;  // the first refused batch's error
