@@ -126,6 +126,16 @@ void SqliteRecorder::demote_writer_if_idle() {
     promoted_.store(false, std::memory_order_release);  // a producer that promoted meanwhile will again
 }
 
+std::size_t SqliteRecorder::discard_unwritten() {
+    const std::size_t n = samples_.drain(options_.batch_rows, [](const engine::SampleRecord&) {});
+    const std::size_t frames = frames_.drain(options_.batch_rows, [](const engine::FrameRecord&) {});
+    const std::size_t events = events_.drain(options_.batch_rows, [](const Event&) {});
+    unwritten_.fetch_add(n, std::memory_order_relaxed);
+    frames_unwritten_.fetch_add(frames, std::memory_order_relaxed);
+    events_unwritten_.fetch_add(events, std::memory_order_relaxed);
+    return std::max({n, frames, events});
+}
+
 void SqliteRecorder::writer_loop() {
     if (background()) sched::set_policy(pthread_self(), SCHED_IDLE);  // unprivileged: lowering is always allowed
     Inserts q(*db_, options_.batch_rows);
@@ -133,76 +143,72 @@ void SqliteRecorder::writer_loop() {
     for (;;) {
         const bool stopping = stop_.load(std::memory_order_acquire);
         std::size_t rows = 0, n = 0, frames = 0;
-        if (write_errors_.load(std::memory_order_acquire) > 0) {
-            // The record ended at the first refused batch: a later one that happens to fit would leave a hole
-            // and a record that goes on past where the run said it ends. The rest is counted, not written.
-            n = samples_.drain(options_.batch_rows, [](const engine::SampleRecord&) {});
-            frames = frames_.drain(options_.batch_rows, [](const engine::FrameRecord&) {});
-            const std::size_t events = events_.drain(options_.batch_rows, [](const Event&) {});
-            unwritten_.fetch_add(n, std::memory_order_relaxed);
-            frames_unwritten_.fetch_add(frames, std::memory_order_relaxed);
-            events_unwritten_.fetch_add(events, std::memory_order_relaxed);
-            rows = std::max({n, frames, events});
-        } else try {
-            db_->exec("BEGIN");
-            double until_s = committed_until_s_.load(std::memory_order_relaxed);
-            n = samples_.drain(options_.batch_rows, [&](const engine::SampleRecord& s) {
-                q.samples.add(s);
-                until_s = std::max(until_s, s.t_capture_s);
-            });
-            q.samples.flush();
-            frames = frames_.drain(options_.batch_rows, [&](const engine::FrameRecord& f) { q.frames.add(f); });
-            q.frames.flush();
-            rows = std::max(n, frames);
-            rows = std::max(rows, events_.drain(options_.batch_rows, [&](const Event& e) {
-                if (e.kind == Event::Kind::fault) {
-                    q.fault.bind(1, std::string_view(e.name)).bind(2, std::string_view(e.target));
-                    q.fault.bind(3, static_cast<std::int64_t>(e.active)).bind(4, e.t_s).exec();
-                } else if (e.kind == Event::Kind::stimulus) {
-                    const bool readback = e.stimulus == engine::StimulusRecord::Kind::readback;
-                    auto& st = q.stimulus;
-                    st.bind(1, e.t_s).bind(2, std::string_view(e.name)).bind(3, std::string_view(e.quantity));
-                    st.bind(4, std::string_view(engine::to_string(e.stimulus)));
-                    if (readback) st.bind(5, e.commanded).bind(6, e.actual).bind(7, std::string_view(e.settle));
-                    else st.bind_null(5).bind_null(6).bind_null(7);
-                    st.bind(8, std::string_view(e.target)).exec();
-                } else {
-                    const auto& t = e.health.transition;
-                    q.health.bind(1, static_cast<std::int64_t>(e.health.parameter)).bind(2, t.t_s);
-                    q.health.bind(3, validate::to_string(t.from)).bind(4, validate::to_string(t.to));
-                    q.health.bind(5, validate::reasons_text(t.reasons)).exec();
-                }
-                events_written_.fetch_add(1, std::memory_order_relaxed);
-            }));
-            db_->exec("COMMIT");
-            written_.fetch_add(n, std::memory_order_relaxed);
-            committed_until_s_.store(until_s, std::memory_order_relaxed);
-            frames_written_.fetch_add(frames, std::memory_order_relaxed);
-            if (rows) batches_.fetch_add(1, std::memory_order_relaxed);
-        } catch (const RecordError& e) {
-            // Said once; the batch's rows are dropped and counted as such (disk full: the record ends here).
-            const bool first = write_errors_.load(std::memory_order_relaxed) == 0;
-            if (first) {
-                const std::lock_guard lock(failure_mutex_);
-                failure_ = e.what();
-            }
-            write_errors_.fetch_add(1, std::memory_order_release);
-            if (first) {
-                std::cerr << "hilgate: record " << e.what() << ": the record ends here (t = "
-                          << committed_until_s_.load(std::memory_order_relaxed) << " s); "
-                          << (options_.stop_on_write_failure
-                                  ? "the run stops ([record] on_write_failure = \"stop\")"
-                                  : "the run goes on, its samples and frames counted as unwritten")
-                          << std::endl;
-                if (options_.on_write_failure) options_.on_write_failure();
-            }
-            unwritten_.fetch_add(n, std::memory_order_relaxed);
-            frames_unwritten_.fetch_add(frames, std::memory_order_relaxed);
-            q.samples.discard();  // a failed batch is not retried half-written
-            q.frames.discard();
+        // The record ended at the first refused batch: a later one that happens to fit would leave a hole and a
+        // record that goes on past where the run said it ends. The rest is counted, not written.
+        const bool ended = write_errors_.load(std::memory_order_acquire) > 0;
+        if (ended) rows = discard_unwritten();
+        if (!ended) {
             try {
-                db_->exec("ROLLBACK");
-            } catch (const RecordError&) {
+                db_->exec("BEGIN");
+                double until_s = committed_until_s_.load(std::memory_order_relaxed);
+                n = samples_.drain(options_.batch_rows, [&](const engine::SampleRecord& s) {
+                    q.samples.add(s);
+                    until_s = std::max(until_s, s.t_capture_s);
+                });
+                q.samples.flush();
+                frames = frames_.drain(options_.batch_rows, [&](const engine::FrameRecord& f) { q.frames.add(f); });
+                q.frames.flush();
+                rows = std::max(n, frames);
+                rows = std::max(rows, events_.drain(options_.batch_rows, [&](const Event& e) {
+                    if (e.kind == Event::Kind::fault) {
+                        q.fault.bind(1, std::string_view(e.name)).bind(2, std::string_view(e.target));
+                        q.fault.bind(3, static_cast<std::int64_t>(e.active)).bind(4, e.t_s).exec();
+                    } else if (e.kind == Event::Kind::stimulus) {
+                        const bool readback = e.stimulus == engine::StimulusRecord::Kind::readback;
+                        auto& st = q.stimulus;
+                        st.bind(1, e.t_s).bind(2, std::string_view(e.name)).bind(3, std::string_view(e.quantity));
+                        st.bind(4, std::string_view(engine::to_string(e.stimulus)));
+                        if (readback) st.bind(5, e.commanded).bind(6, e.actual).bind(7, std::string_view(e.settle));
+                        else st.bind_null(5).bind_null(6).bind_null(7);
+                        st.bind(8, std::string_view(e.target)).exec();
+                    } else {
+                        const auto& t = e.health.transition;
+                        q.health.bind(1, static_cast<std::int64_t>(e.health.parameter)).bind(2, t.t_s);
+                        q.health.bind(3, validate::to_string(t.from)).bind(4, validate::to_string(t.to));
+                        q.health.bind(5, validate::reasons_text(t.reasons)).exec();
+                    }
+                    events_written_.fetch_add(1, std::memory_order_relaxed);
+                }));
+                db_->exec("COMMIT");
+                written_.fetch_add(n, std::memory_order_relaxed);
+                committed_until_s_.store(until_s, std::memory_order_relaxed);
+                frames_written_.fetch_add(frames, std::memory_order_relaxed);
+                if (rows) batches_.fetch_add(1, std::memory_order_relaxed);
+            } catch (const RecordError& e) {
+                // Said once; the batch's rows are dropped and counted as such (disk full: the record ends here).
+                const bool first = write_errors_.load(std::memory_order_relaxed) == 0;
+                if (first) {
+                    const std::lock_guard lock(failure_mutex_);
+                    failure_ = e.what();
+                }
+                write_errors_.fetch_add(1, std::memory_order_release);
+                if (first) {
+                    std::cerr << "hilgate: record " << e.what() << ": the record ends here (t = "
+                              << committed_until_s_.load(std::memory_order_relaxed) << " s); "
+                              << (options_.stop_on_write_failure
+                                      ? "the run stops ([record] on_write_failure = \"stop\")"
+                                      : "the run goes on, its samples and frames counted as unwritten")
+                              << std::endl;
+                    if (options_.on_write_failure) options_.on_write_failure();
+                }
+                unwritten_.fetch_add(n, std::memory_order_relaxed);
+                frames_unwritten_.fetch_add(frames, std::memory_order_relaxed);
+                q.samples.discard();  // a failed batch is not retried half-written
+                q.frames.discard();
+                try {
+                    db_->exec("ROLLBACK");
+                } catch (const RecordError&) {
+                }
             }
         }
         demote_writer_if_idle();

@@ -126,6 +126,7 @@ class SqliteRecorder final : public engine::RunObserver {
     SqliteRecorder(std::unique_ptr<Database> db, std::string path, std::size_t parameters,
                    RecorderOptions options);
     void writer_loop();
+    std::size_t discard_unwritten();  // after a write failure: drains the queues into the unwritten counts
     template <typename T>
     bool push_or_wait(SpscRing<T>& ring, const T& v);
     void stop_writer();
