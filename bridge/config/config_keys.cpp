@@ -22,6 +22,11 @@ constexpr KeyDoc kTopLevel[] = {
     {"mqtt", "table", "-", "", "publish values and health to an MQTT broker, take commands from it"},
     {"fusion", "[[tables]]", "-", "", "a fused substitute for a FAILED parameter, from the other sensors"},
     {"stimulus", "[[tables]]", "-", "", "bench equipment commanded from the truth (the closed loop)"},
+    {"record", "table", "-", "", "what the run does when the record cannot be written"},
+};
+
+constexpr KeyDoc kRecord[] = {
+    {"on_write_failure", "string", "\"continue\"", "", "continue (the run goes on, the loss counted and said) or stop (the run ends cleanly); either way the run exits 1"},
 };
 
 constexpr KeyDoc kBench[] = {
@@ -134,6 +139,7 @@ constexpr KeyDoc kBusA429[] = {
     {"label_order", "string", "\"wire\"", "", "wire (integer bit 0 is ARINC bit 1) or readable (low byte reads as the label)"},
     {"byte_order", "string", "\"little\"", "", "byte order of words in the framing: little or big"},
     {"labels", "string", "built in", "", "a label database file (your LRU's ICD), same format as drivers/arinc429/labels.toml"},
+    {"reopen_max_ms", "integer", "5000", "ms", "port only: an unplugged port is reopened with backoff from 100 ms doubling up to this, 10..600000"},
 };
 
 constexpr KeyDoc kBusCan[] = {
@@ -423,6 +429,7 @@ constexpr TableDoc kTables[] = {
     {"binding.modbus-client.publish", "publish on a modbus-client bus", "a publish binding on a modbus-client bus", "a register written to the device", kBindingModbusClientPublish},
     {"binding.gpio.source", "source on a gpio bus", "a source binding on a gpio bus", "a GPIO input", kBindingGpio},
     {"mqtt", "[mqtt]", "[mqtt]", "an MQTT broker", kMqtt},
+    {"record", "[record]", "[record]", "the record's write failures (a full disk)", kRecord},
     {"fusion.altitude", "[[fusion]] type = \"altitude\"", "an altitude [[fusion]]", "baro + radio altimeter blend", kFusionAltitude},
     {"fusion.ins_gnss", "[[fusion]] type = \"ins_gnss\"", "an ins_gnss [[fusion]]", "INS + GNSS Kalman filter (latitude, longitude)", kFusionInsGnss},
     {"stimulus", "[[stimulus]]", "a [[stimulus]] entry", "a test set or rate table commanded from the truth", kStimulus},

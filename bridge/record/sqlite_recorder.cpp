@@ -207,7 +207,27 @@ RecorderCounters SqliteRecorder::counters() const {
     c.writer_promotions = promotions_.load();
     c.samples_unwritten = unwritten_.load();
     c.frames_unwritten = frames_unwritten_.load();
+    c.events_unwritten = events_unwritten_.load();
     return c;
+}
+
+std::string SqliteRecorder::failure() const {
+    const std::lock_guard lock(failure_mutex_);
+    return failure_;
+}
+
+bool SqliteRecorder::status(engine::ObserverStatus& out) const {
+    const RecorderCounters c = counters();
+    out.name = "record";
+    out.state = c.write_errors ? "failed" : "recording";
+    out.error = failure();
+    out.texts = {{"on_write_failure", options_.stop_on_write_failure ? "stop" : "continue"}};
+    out.values = {{"committed_until_s", committed_until_s()}};
+    out.counters = {{"samples_written", c.samples_written},     {"samples_unwritten", c.samples_unwritten},
+                    {"samples_dropped", c.samples_dropped},     {"frames_written", c.frames_written},
+                    {"frames_unwritten", c.frames_unwritten}, {"frames_dropped", c.frames_dropped},
+                    {"events_unwritten", c.events_unwritten}, {"write_errors", c.write_errors}};
+    return true;
 }
 
 void SqliteRecorder::stop_writer() {
@@ -230,7 +250,7 @@ void SqliteRecorder::finish(const RunTotals& totals, const engine::Summary& summ
     if (finished_) return;
     finished_ = true;
     stop_writer();
-    write_end(totals, summary, true);
+    write_end(totals, summary, write_errors_.load() == 0);  // a record with a hole is not complete
 }
 
 }  // namespace hilgate::record
