@@ -4,6 +4,10 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
+# The web console's server: Debian builds cpp-httplib as a shared library, so only its declarations compile here.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# The console's plot library is Debian's libjs-dygraphs, served from where the package installs it.
+find_path(HILGATE_DYGRAPHS_DIR dygraph.min.js PATHS /usr/share/javascript/dygraphs NO_DEFAULT_PATH REQUIRED)
 file(GLOB_RECURSE HILGATE_BRIDGE_SOURCES CONFIGURE_DEPENDS *.cpp)
 list(REMOVE_ITEM HILGATE_BRIDGE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 # The demo bench is a data file (examples/demo.toml) compiled in, so `hilgate demo` needs no files.
@@ -23,12 +27,35 @@ foreach(profile ${HILGATE_PROFILES})
 endforeach()
 list(LENGTH HILGATE_PROFILES HILGATE_PROFILE_COUNT)
 configure_file(stimulus/profiles.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/stimulus_profiles.cpp @ONLY)
+# The web console's page (web/page/*) is compiled in, index.html at "/".
+file(GLOB HILGATE_PAGE_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/web/page/*)
+list(SORT HILGATE_PAGE_FILES)
+set(HILGATE_PAGE_ENTRIES "")
+foreach(page ${HILGATE_PAGE_FILES})
+  get_filename_component(name ${page} NAME)
+  get_filename_component(ext ${page} EXT)
+  set(type "text/plain")
+  if(ext STREQUAL ".html")
+    set(type "text/html; charset=utf-8")
+  elseif(ext STREQUAL ".js")
+    set(type "text/javascript; charset=utf-8")
+  elseif(ext STREQUAL ".css")
+    set(type "text/css; charset=utf-8")
+  endif()
+  if(name STREQUAL "index.html")
+    set(name "")
+  endif()
+  file(READ ${page} text)
+  string(APPEND HILGATE_PAGE_ENTRIES "    {\"/${name}\", \"${type}\", R\"hilgate_page(${text})hilgate_page\"},\n")
+endforeach()
+list(LENGTH HILGATE_PAGE_FILES HILGATE_PAGE_COUNT)
+configure_file(web/page_files.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/web_page_files.cpp @ONLY)
 add_library(hilgate_bridge STATIC ${HILGATE_BRIDGE_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/demo_config.cpp
-            ${CMAKE_CURRENT_BINARY_DIR}/stimulus_profiles.cpp)
+            ${CMAKE_CURRENT_BINARY_DIR}/stimulus_profiles.cpp ${CMAKE_CURRENT_BINARY_DIR}/web_page_files.cpp)
 target_link_libraries(hilgate_bridge
   PUBLIC hilgate_drivers hilgate_models hilgate_protocol fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11
          PkgConfig::TOMLPP PkgConfig::SQLITE3 PkgConfig::MOSQUITTO
-  PRIVATE hilgate_warnings)
+  PRIVATE hilgate_warnings PkgConfig::HTTPLIB)
 target_compile_definitions(hilgate_bridge PUBLIC HILGATE_VERSION_STRING="${PROJECT_VERSION}")
 
 add_executable(hilgate main.cpp)

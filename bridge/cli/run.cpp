@@ -19,6 +19,8 @@
 #include "bridge/record/sqlite_recorder.hpp"
 #include "bridge/mqtt/mqtt_publisher.hpp"
 #include "bridge/report/html_report.hpp"
+#include "bridge/web/engine_link.hpp"
+#include "bridge/web/web_access.hpp"
 #include "drivers/sched/cpu_list.hpp"
 #include "drivers/sched/placement.hpp"
 #include <chrono>
@@ -43,7 +45,9 @@ struct EngineOptions {
     std::string record;  // empty: <run_dir>/<bench>-<UTC time>.db
     bool no_record = false;
     std::string control;
+    std::string web;  // [ADDR:]PORT
     void add_to(CLI::App& app) {
+        app.add_option("--web", web, "serve the live web console on [ADDR:]PORT (default address 127.0.0.1)");
         app.add_option("--record", record, "record the run into this SQLite file (default: [bench] run_dir)");
         app.add_flag("--no-record", no_record, "do not record (no record, no report)");
         app.add_option("--control", control, "control socket for `hilgate ctl` (default: [bench] control_socket)");
@@ -78,11 +82,18 @@ void check_cpus(const config::BridgeConfig& config, std::string_view key, const 
 // Runs the engine with a live status: a full-screen table on a terminal, a heartbeat line otherwise.
 // `extra_verdict`: a built-in bench's own condition on top of the summary's (the closed loop's stimulus fault).
 int run_engine(config::BridgeConfig config, const EngineOptions& options, bool verdict_sets_exit,
-               const std::function<bool(const engine::Engine&)>& extra_verdict = {}) {
+               const std::function<bool(const engine::Engine&)>& extra_verdict = {}, bool demo_hint = false) {
     engine::RunOptions run;
     run.duration_s = options.duration_s;
     run.speed = options.speed;
     if (!options.control.empty()) config.bench.control_socket = options.control;
+    if (!options.web.empty()) {
+        const auto address = web::parse_listen_address(options.web);
+        if (!address) throw std::invalid_argument("--web: " + address.error());
+        if (!config.web) config.web.emplace();
+        config.web->address = address->host;
+        config.web->port = address->port;
+    }
     // Before any thread exists (bus servers, pollers, the recorder, MQTT): they inherit the blocked mask, so
     // Ctrl-C reaches the engine's signalfd and the run ends cleanly instead of killing the process mid-record.
     engine::EventLoop::block_stop_signals();
@@ -108,11 +119,18 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
             [&e, &mqtt] { e.post([&mqtt] { mqtt->run_commands(); }); });
         e.add_observer(mqtt.get());
     }
+    // After the other observers; destroyed before the engine, on this thread, once the loop has stopped.
+    std::unique_ptr<web::WebConsole> console;
+    std::string console_line;
+    if (config.web) {
+        console = web::start_console(e, config, *config.web);
+        console_line = "web console: " + console->url();
+    }
     const bool tty = isatty(STDOUT_FILENO) && !options.no_status;
     int beat = 0;
     const int beat_every = std::max(1, static_cast<int>(config.bench.status_rate_hz * 5));
     e.on_status([&] {
-        if (tty) std::cout << "\x1b[H\x1b[2J" << engine::status_table(e) << std::flush;
+        if (tty) std::cout << "\x1b[H\x1b[2J" << engine::status_table(e) << console_line << std::flush;
         else if (++beat % beat_every == 0) std::cout << engine::status_line(e) << std::endl;
     });
     std::cerr << "hilgate: bench '" << config.bench.name << "' running";
@@ -120,6 +138,8 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
     std::cerr << '\n';
     for (const auto& p : e.ports()) std::cerr << "  bus " << p->config().name << ": " << p->describe() << '\n';
     if (mqtt) std::cerr << "  mqtt: " << mqtt->describe() << '\n';
+    if (console) std::cerr << console_line << std::endl;
+    else if (demo_hint) std::cerr << "  (hilgate demo --web 8080 serves this run live to a browser: the console's address is printed here)\n";
     if (const auto& b = config.bench; !b.frame_path_cpus.empty() || !b.worker_cpus.empty() || b.frame_path_priority) {
         const auto cpus = [](const std::vector<int>& c) { return c.empty() ? "any" : sched::to_cpu_list(c); };
         std::cerr << "  threads: frame path on CPU " << cpus(b.frame_path_cpus)
@@ -142,6 +162,11 @@ int run_engine(config::BridgeConfig config, const EngineOptions& options, bool v
         for (const auto& f : faults) std::cout << "  " << f << '\n';
     }
     if (e.interrupted()) std::cout << "(stopped by signal at t = " << e.now_s() << " s)\n";
+    if (console) {
+        const nlohmann::ordered_json end{{"verdict", summary.verdict()}, {"summary", summary.text()},
+                                         {"state", nlohmann::ordered_json::parse(web::state_json(e))}};
+        console->finish(end.dump());
+    }
     if (mqtt) {
         const auto c = mqtt->counters();
         std::cout << "MQTT: " << c.published << " published, " << c.throttled << " throttled, " << c.dropped
@@ -227,17 +252,20 @@ int demo(int argc, char** argv) {
         std::cout << (closed ? kClosedLoopToml : kDemoToml);
         return 0;
     }
-    if (!closed) return run_engine(demo_config(kDemoToml, "<built-in demo.toml>"), options, true);
+    if (!closed) return run_engine(demo_config(kDemoToml, "<built-in demo.toml>"), options, true, {}, true);
     auto config = demo_config(kClosedLoopToml, "<built-in closed-loop.toml>");
     const EmulatedTestSet test_set(options.speed > 0 ? options.speed : config.bench.speed);
     // Passes when the scripted test-set leak shows as a stimulus fault (and, through the summary, the air
     // data computer's own fault is detected with nothing healthy declared failed).
-    return run_engine(config, options, true, [](const engine::Engine& e) {
-        for (const auto& f : e.stimuli().faults())
-            if (f.starts_with("adts.altitude did not settle")) return true;
-        std::cout << "closed loop: the test set's scripted leak was not seen as a stimulus fault\n";
-        return false;
-    });
+    return run_engine(
+        config, options, true,
+        [](const engine::Engine& e) {
+            for (const auto& f : e.stimuli().faults())
+                if (f.starts_with("adts.altitude did not settle")) return true;
+            std::cout << "closed loop: the test set's scripted leak was not seen as a stimulus fault\n";
+            return false;
+        },
+        true);
 }
 
 int check(int argc, char** argv) {
@@ -273,6 +301,7 @@ std::string run_manual() {
 
 SYNOPSIS
   hilgate run CONFIG [--duration S] [--speed X] [--no-status] [--record FILE | --no-record] [--control SOCKET]
+              [--web [ADDR:]PORT]
 
 DESCRIPTION
   Opens every bus of CONFIG, steps the truth source and the sensor models, and for every parameter:
@@ -293,6 +322,13 @@ DESCRIPTION
   frame_path_priority = 1..99 runs the event loop at SCHED_FIFO (root or CAP_SYS_NICE). A CPU the
   machine does not have, or a priority not permitted, stops the run at start with exit 2.
 
+  Web console: --web [ADDR:]PORT (or a [web] table: address, port, token_file, token_env, stream_hz,
+  history_s) serves the run live to a browser on worker threads named hg-web, and prints one line
+  `web console: http://ADDR:PORT/?token=TOKEN`. It binds 127.0.0.1 unless told otherwise; another
+  address needs a token of your own (token_file, token_env or HILGATE_WEB_TOKEN). GET /api/status is
+  `hilgate ctl SOCKET status`; POST /api/inject and /api/clear take ctl's syntax with
+  Authorization: Bearer TOKEN; GET /api/stream is server-sent events. See docs/web-console.md.
+
 EXIT STATUS
   0 the run ended; 2 the configuration is wrong (file:line: message) or a device cannot be opened.
 )";
@@ -303,6 +339,7 @@ std::string demo_manual() {
 
 SYNOPSIS
   hilgate demo [--bench default|closed-loop] [--duration S] [--speed X] [--no-status] [--print-config]
+               [--web [ADDR:]PORT]
 
 DESCRIPTION
   Creates virtual ARINC-429 buses (ptys under /tmp/hilgate-demo/), plays air data, barometric and radio
@@ -311,6 +348,8 @@ DESCRIPTION
   against its reference model, injects a scripted fault campaign, corrects and republishes on
   /tmp/hilgate-demo/a429-out (open it with `hilgate monitor a429 /tmp/hilgate-demo/a429-out --framing cobs`).
   The run ends with a summary: every injected fault and its time to detect, and any false alarm.
+  --web 8080 serves the run live to a browser (the address with its token is printed at start-up):
+  the parameter table, per-parameter plots, the fault panel and the bus counters.
 
   --bench closed-loop closes the loop through bench equipment (examples/closed-loop.toml): the flight
   commands an emulated Druck ADTS 405 test set over SCPI on 127.0.0.1:15025 (`hilgate emulate testset`,

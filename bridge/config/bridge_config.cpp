@@ -1,4 +1,5 @@
 #include "bridge/config/bridge_config.hpp"
+#include "bridge/web/web_access.hpp"
 
 #include <cstdlib>
 #include <filesystem>
@@ -276,16 +277,46 @@ std::optional<MqttConfig> parse_mqtt(const toml::table& doc, const BenchConfig& 
     return m;
 }
 
+std::optional<WebConfig> parse_web(const toml::table& doc) {
+    const toml::table* t = doc.get_as<toml::table>("web");
+    if (!t) return std::nullopt;
+    check_keys(*t, {"address", "port", "token_file", "token_env", "stream_hz", "history_s"}, "[web]");
+    WebConfig w;
+    w.file = source_file(*t);
+    w.line = source_line(*t);
+    w.address = get<std::string>(*t, "address").value_or(w.address);
+    w.port = static_cast<int>(get<std::int64_t>(*t, "port").value_or(w.port));
+    w.token_file = get<std::string>(*t, "token_file").value_or("");
+    w.token_env = get<std::string>(*t, "token_env").value_or("");
+    w.stream_hz = get<double>(*t, "stream_hz").value_or(w.stream_hz);
+    w.history_s = get<double>(*t, "history_s").value_or(w.history_s);
+    if (w.port < 0 || w.port > 65535) fail_at(*t->get("port"), "port is 1..65535 (0: any free port)");
+    if (!(w.stream_hz >= 10 && w.stream_hz <= 20)) fail_at(*t->get("stream_hz"), "stream_hz is 10..20");
+    if (!(w.history_s > 0 && w.history_s <= 3600)) fail_at(*t->get("history_s"), "history_s is 0..3600 s");
+    if (!w.token_file.empty() && !w.token_env.empty()) fail_at(*t, "give token_file or token_env, not both");
+    if (w.address == "localhost") w.address = "127.0.0.1";
+    if (!web::is_ipv4_literal(w.address))
+        fail_at(*t->get("address"), "address is an IPv4 literal (127.0.0.1, 0.0.0.0, ...)");
+    if (!web::is_loopback(w.address) && w.token_file.empty() && w.token_env.empty() && !std::getenv("HILGATE_WEB_TOKEN"))
+        fail_at(*t->get("address"), "the web console on " + w.address +
+                                       " needs a token of your own: token_file or token_env (or HILGATE_WEB_TOKEN)");
+    check_readable(*t, "token_file", w.token_file, false);
+    if (!w.token_env.empty() && !std::getenv(w.token_env.c_str()))
+        fail_at(*t->get("token_env"), "environment variable " + w.token_env + " is not set");
+    return w;
+}
+
 }  // namespace
 
 BridgeConfig parse_bridge_config(toml::table document, std::string path) {
     BridgeConfig c;
     c.path = std::move(path);
     check_keys(document, {"bench", "truth", "sensor", "fault", "bus", "parameter", "record", "mqtt", "gpio",
-                          "fusion", "stimulus"},
+                          "fusion", "stimulus", "web"},
                "the configuration");
     c.bench = parse_bench(document);
     c.mqtt = parse_mqtt(document, c.bench);
+    c.web = parse_web(document);
     if (const toml::array* buses = array_of_tables(document, "bus")) {
         for (const auto& node : *buses) {
             BusConfig bus = parse_bus(*node.as_table());

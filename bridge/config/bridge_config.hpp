@@ -111,10 +111,24 @@ struct MqttConfig {
     int line = 0;
 };
 
+// [web] (or --web [ADDR:]PORT): the live web console (bridge/web). Loopback by default; a bench-network
+// address needs a token the operator chose (token_file or token_env), else start-up refuses it.
+struct WebConfig {
+    std::string address = "127.0.0.1";
+    int port = 8080;
+    std::string token_file;  // the run's token, first line of this file
+    std::string token_env;   // or from this environment variable; neither: a random token per run
+    double stream_hz = 20;   // /api/stream frames per second, 10..20
+    double history_s = 600;  // what a late joiner gets first
+    std::string file;
+    int line = 0;
+};
+
 struct BridgeConfig {
     std::string path;  // the main file
     BenchConfig bench;
     std::optional<MqttConfig> mqtt;  // present when the configuration has an [mqtt] section
+    std::optional<WebConfig> web;    // present with a [web] section (or `--web`)
     std::vector<BusConfig> buses;
     std::vector<ParameterConfig> parameters;
     std::vector<FusionConfig> fusions;  // fused substitutes for FAILED parameters

@@ -36,10 +36,18 @@ bool parse_fault_type(std::string_view text, FaultType& out) {
     return false;
 }
 
-std::string_view bus_fault_name(const BusFaultKind& kind) {
-    static constexpr std::string_view names[] = {"ssm",        "parity",      "rate",
-                                                 "frame_drop", "frame_delay", "modbus_exception"};
-    return names[kind.index()];
+namespace {
+constexpr std::string_view kBusFaultNames[] = {"ssm",        "parity",      "rate",
+                                               "frame_drop", "frame_delay", "modbus_exception"};
+}  // namespace
+
+std::string_view bus_fault_name(const BusFaultKind& kind) { return kBusFaultNames[kind.index()]; }
+
+std::vector<std::string_view> fault_type_names() {
+    std::vector<std::string_view> names;
+    for (const auto& [s, v] : kTypes) names.push_back(s);
+    for (const auto s : kBusFaultNames) names.push_back(s);
+    return names;
 }
 
 Fault::Fault(FaultSpec spec, std::size_t delay_capacity)

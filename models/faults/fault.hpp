@@ -27,6 +27,8 @@ enum class FaultType {
 };
 std::string_view to_string(FaultType t);
 bool parse_fault_type(std::string_view text, FaultType& out);
+// Every `type` a [[fault]] takes: the value faults, then the bus faults (bus_faults.hpp).
+std::vector<std::string_view> fault_type_names();
 
 struct FaultSpec {
     FaultType type = FaultType::bias;

@@ -12,6 +12,9 @@
 #include <pty.h>
 #include <termios.h>
 #include <unistd.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 
 #include <array>
 #include <atomic>
@@ -22,9 +25,11 @@
 #include <string>
 #include <thread>
 #include <tuple>
+#include <vector>
 
 #include "bridge/config/bridge_config.hpp"
 #include "bridge/engine/engine.hpp"
+#include "bridge/web/engine_link.hpp"
 #include "drivers/arinc429/codec.hpp"
 #include "drivers/arinc429/framer_cobs.hpp"
 #include "drivers/arinc429/label_db.hpp"
@@ -207,13 +212,62 @@ struct Counted {
 };
 
 // Runs the engine on its own counted thread; ping(i) sends frame i and waits for what it republishes.
+// A stream client of the web console: reads /api/stream until stopped, or (`reads` false) connects, asks and
+// never reads again, so the server's writes to it back up.
+struct StreamClient {
+    int fd = -1;
+    std::atomic<bool> stop{false};
+    std::atomic<std::uint64_t> bytes{0};
+    std::thread reader;
+    StreamClient(int port, bool reads) {
+        fd = ::socket(AF_INET, SOCK_STREAM, 0);
+        sockaddr_in a{};
+        a.sin_family = AF_INET;
+        a.sin_port = htons(static_cast<std::uint16_t>(port));
+        a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        REQUIRE(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0);
+        const std::string request = "GET /api/stream HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) + "\r\n\r\n";
+        REQUIRE(::write(fd, request.data(), request.size()) == static_cast<ssize_t>(request.size()));
+        if (!reads) {
+            int tiny = 1;  // the smallest receive buffer: the server's writes to it block soon
+            setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &tiny, sizeof tiny);
+            return;
+        }
+        reader = std::thread([this] {
+            char buffer[4096];
+            while (!stop) {
+                pollfd p{fd, POLLIN, 0};
+                if (poll(&p, 1, 100) != 1) continue;
+                const ssize_t n = ::read(fd, buffer, sizeof buffer);
+                if (n <= 0) break;
+                bytes += static_cast<std::uint64_t>(n);
+            }
+        });
+    }
+    ~StreamClient() {
+        stop = true;
+        if (reader.joinable()) reader.join();
+        ::close(fd);
+    }
+};
+
 template <class Ping>
-Counted count_steady_state(const config::BridgeConfig& config, bool with_observer, Ping ping) {
+Counted count_steady_state(const config::BridgeConfig& config, bool with_observer, Ping ping,
+                           bool with_console = false) {
     engine::RunOptions options;
     options.live_status = false;
     engine::Engine e(config, options);
     NullObserver observer;
     if (with_observer) e.add_observer(&observer);
+    // The console's feed on the frame path, its threads serving five stream clients (one that never reads).
+    std::unique_ptr<web::WebConsole> console;
+    std::vector<std::unique_ptr<StreamClient>> clients;
+    if (with_console) {
+        config::WebConfig web;
+        web.port = 0;
+        console = web::start_console(e, config, web, false);
+        for (int i = 0; i < 5; ++i) clients.push_back(std::make_unique<StreamClient>(console->port(), i != 4));
+    }
     std::thread loop([&] {
         t_counted = true;
         e.run();
@@ -236,14 +290,24 @@ Counted count_steady_state(const config::BridgeConfig& config, bool with_observe
     pthread_kill(loop.native_handle(), SIGTERM);  // blocked there, read by the loop's signalfd: a clean stop
     loop.join();
     CHECK(ok);
+    if (console) {
+        const auto cc = console->counters();
+        MESSAGE("web console: " << cc.frames << " frames, " << cc.clients_total << " clients, " << cc.skipped
+                                << " frames skipped for slow clients, " << cc.dropped << " samples dropped");
+        CHECK(cc.clients_total == 5);
+        CHECK(cc.frames > 0);
+        for (int i = 0; i < 4; ++i) CHECK(clients[static_cast<std::size_t>(i)]->bytes > 0);
+        clients.clear();
+        console.reset();
+    }
     if (with_observer) CHECK(observer.samples >= warmup + kFrames);
     return c;
 }
 
-Counted count_a429_steady_state(bool with_observer) {
+Counted count_a429_steady_state(bool with_observer, bool with_console = false) {
     Pty in, out;
-    return count_steady_state(bench_config(in, out), with_observer,
-                              [&](unsigned i) { return ping(in, out, i); });
+    return count_steady_state(
+        bench_config(in, out), with_observer, [&](unsigned i) { return ping(in, out, i); }, with_console);
 }
 
 // AIR_DATA in (intel BaroAlt 0.5 ft - 1000, motorola Cas 0.1 kt), both signals republished in AIR_DATA_OUT.
@@ -327,6 +391,15 @@ TEST_CASE("engine frame path: no heap allocation per word in steady state, no ob
 TEST_CASE(
     "engine frame path: no heap allocation per word in steady state, with an observer (as the recorder)") {
     const Counted c = count_a429_steady_state(true);
+    INFO(c.frames << " words in and out; " << c.allocations << " allocations, " << c.frees << " frees");
+    if (c.allocations) print_traces();
+    CHECK(c.frames == 4000);
+    CHECK(c.allocations == 0);
+    CHECK(c.frees == 0);
+}
+
+TEST_CASE("engine frame path: no heap allocation per word with the web console open and 5 stream clients") {
+    const Counted c = count_a429_steady_state(true, true);
     INFO(c.frames << " words in and out; " << c.allocations << " allocations, " << c.frees << " frees");
     if (c.allocations) print_traces();
     CHECK(c.frames == 4000);

@@ -1,0 +1,114 @@
+#include "bridge/web/web_feed.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <nlohmann/json.hpp>
+
+namespace hilgate::web {
+
+namespace {
+
+template <std::size_t N>
+void copy_name(std::array<char, N>& to, std::string_view from) {
+    const std::size_t n = std::min(from.size(), N - 1);
+    if (n) std::memcpy(to.data(), from.data(), n);
+    to[n] = '\0';
+}
+
+void number(std::string& out, double v) {
+    if (!std::isfinite(v)) out += "null";
+    else fmt::format_to(std::back_inserter(out), "{:.7g}", v);
+}
+
+}  // namespace
+
+void WebFeed::on_sample(const engine::SampleRecord& s) {
+    SampleSlot slot;
+    slot.parameter = static_cast<std::uint32_t>(s.parameter);
+    slot.health = static_cast<std::uint8_t>(s.health);
+    slot.reasons = s.reasons;
+    slot.t_s = s.t_capture_s;
+    slot.measured = s.measured;
+    slot.reference = s.expected;
+    slot.sigma = s.sigma;
+    slot.residual = s.residual;
+    slot.ratio = s.ratio;
+    if (!samples_.push(slot)) dropped_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void WebFeed::on_health(const engine::HealthEvent& e) {
+    EdgeSlot slot;
+    slot.kind = EdgeSlot::Kind::health;
+    slot.parameter = static_cast<std::uint32_t>(e.parameter);
+    slot.t_s = e.transition.t_s;
+    slot.from = static_cast<std::uint8_t>(e.transition.from);
+    slot.to = static_cast<std::uint8_t>(e.transition.to);
+    slot.reasons = e.transition.reasons;
+    if (!edges_.push(slot)) dropped_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void WebFeed::on_fault(std::string_view name, std::string_view target, bool active, double t_s) {
+    EdgeSlot slot;
+    slot.kind = EdgeSlot::Kind::fault;
+    slot.active = active;
+    slot.t_s = t_s;
+    copy_name(slot.name, name);
+    copy_name(slot.target, target);
+    if (!edges_.push(slot)) dropped_.fetch_add(1, std::memory_order_relaxed);
+}
+
+StreamDecimator::StreamDecimator(std::size_t parameters) : latest_(parameters) {}
+
+void StreamDecimator::absorb(const SampleSlot& s) {
+    if (s.parameter >= latest_.size()) return;
+    auto& l = latest_[s.parameter];
+    l.worst = l.seen ? std::max(l.worst, s.health) : s.health;
+    l.last = s;
+    l.seen = true;
+    t_s_ = std::max(t_s_, s.t_s);
+    ++absorbed_;
+}
+
+void StreamDecimator::frame_json(std::string& out) {
+    out.clear();
+    out += "{\"t\":";
+    number(out, t_s_);
+    out += ",\"p\":[";
+    for (std::size_t i = 0; i < latest_.size(); ++i) {
+        auto& l = latest_[i];
+        if (i) out += ',';
+        if (!l.seen) {
+            out += "null";
+            continue;
+        }
+        const auto& s = l.last;
+        out += '[';
+        for (double v : {s.measured, s.reference, s.sigma, s.residual, s.ratio}) number(out, v), out += ',';
+        fmt::format_to(std::back_inserter(out), "{},{}]", l.worst, s.reasons);
+        l.worst = s.health;
+    }
+    out += "]}";
+}
+
+std::string edge_json(const EdgeSlot& e) {
+    static constexpr const char* kHealth[] = {"OK", "SUSPECT", "FAILED"};
+    nlohmann::ordered_json j{{"t", e.t_s}};
+    if (e.kind == EdgeSlot::Kind::health) {
+        j["kind"] = "health";
+        j["p"] = e.parameter;
+        j["from"] = kHealth[std::min<int>(e.from, 2)];
+        j["to"] = kHealth[std::min<int>(e.to, 2)];
+        j["reasons"] = e.reasons;
+    } else {
+        j["kind"] = "fault";
+        j["name"] = e.name.data();
+        j["target"] = e.target.data();
+        j["active"] = e.active;
+    }
+    return j.dump();
+}
+
+}  // namespace hilgate::web

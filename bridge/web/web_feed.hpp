@@ -1,0 +1,81 @@
+#pragma once
+// What the engine hands the web console: on the frame path every sample, health transition and fault edge
+// is copied into a preallocated single-producer ring (a copy and a release store; a full ring is counted,
+// never waited for). The console's thread drains them and decimates to its stream rate (StreamDecimator).
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "bridge/engine/observer.hpp"
+#include "bridge/record/spsc_ring.hpp"
+
+namespace hilgate::web {
+
+struct SampleSlot {
+    std::uint32_t parameter = 0;
+    std::uint8_t health = 0;
+    std::uint16_t reasons = 0;
+    double t_s = 0, measured = 0, reference = 0, sigma = 0, residual = 0, ratio = 0;
+};
+
+// A health transition (kind health) or a fault window opening / closing (kind fault), names truncated.
+struct EdgeSlot {
+    enum class Kind : std::uint8_t { health, fault };
+    Kind kind = Kind::health;
+    std::uint8_t from = 0, to = 0;
+    bool active = false;
+    std::uint16_t reasons = 0;
+    std::uint32_t parameter = 0;
+    double t_s = 0;
+    std::array<char, 48> name{}, target{};
+};
+
+class WebFeed final : public engine::RunObserver {
+  public:
+    WebFeed() : samples_(1u << 14), edges_(1024) {}
+    void on_sample(const engine::SampleRecord& s) override;
+    void on_health(const engine::HealthEvent& e) override;
+    void on_fault(std::string_view name, std::string_view target, bool active, double t_s) override;
+
+    // Console thread.
+    template <class F>
+    std::size_t drain_samples(F&& f) { return samples_.drain(samples_.capacity(), f); }
+    template <class F>
+    std::size_t drain_edges(F&& f) { return edges_.drain(edges_.capacity(), f); }
+    std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
+
+  private:
+    record::SpscRing<SampleSlot> samples_;
+    record::SpscRing<EdgeSlot> edges_;
+    std::atomic<std::uint64_t> dropped_{0};
+};
+
+// Many samples in, one frame per stream tick out: each parameter's latest values, and the worst health
+// it had since the last frame (a SUSPECT blip between two frames still shows). Console thread only.
+class StreamDecimator {
+  public:
+    explicit StreamDecimator(std::size_t parameters);
+    void absorb(const SampleSlot& s);
+    // {"t":T,"p":[[measured,reference,sigma,residual,ratio,health,reasons],...]} (null for NaN and for a
+    // parameter with no sample yet); resets the worst health to the latest.
+    void frame_json(std::string& out);
+    std::uint64_t absorbed() const { return absorbed_; }
+
+  private:
+    struct Latest {
+        SampleSlot last;
+        std::uint8_t worst = 0;
+        bool seen = false;
+    };
+    std::vector<Latest> latest_;
+    double t_s_ = 0;
+    std::uint64_t absorbed_ = 0;
+};
+
+// {"t":..,"kind":"health","p":3,"from":"OK","to":"FAILED","why":"residual"} or
+// {"t":..,"kind":"fault","name":"..","target":"..","active":true}
+std::string edge_json(const EdgeSlot& e);
+
+}  // namespace hilgate::web
