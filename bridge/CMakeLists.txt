@@ -49,6 +49,7 @@ foreach(page ${HILGATE_PAGE_FILES})
   string(APPEND HILGATE_PAGE_ENTRIES "    {\"/${name}\", \"${type}\", R\"hilgate_page(${text})hilgate_page\"},\n")
 endforeach()
 list(LENGTH HILGATE_PAGE_FILES HILGATE_PAGE_COUNT)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${HILGATE_PAGE_FILES})
 configure_file(web/page_files.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/web_page_files.cpp @ONLY)
 add_library(hilgate_bridge STATIC ${HILGATE_BRIDGE_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/demo_config.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/stimulus_profiles.cpp ${CMAKE_CURRENT_BINARY_DIR}/web_page_files.cpp)

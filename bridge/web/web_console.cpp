@@ -25,8 +25,11 @@ extern const char* const kDygraphsDir;
 
 namespace {
 
+// Scripts, style sheets and connections from the console only. dygraphs positions its canvases with style
+// attributes (style-src-attr), which cannot run script; <style> elements and other origins stay refused.
 constexpr const char* kCsp =
-    "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' data:; connect-src 'self'; "
+    "default-src 'none'; script-src 'self'; style-src 'self'; style-src-elem 'self'; style-src-attr 'unsafe-inline'; "
+    "img-src 'self' data:; connect-src 'self'; "
     "base-uri 'none'; form-action 'none'; frame-ancestors 'none'";
 constexpr std::size_t kMaxStreamClients = 8;   // the pool keeps threads for the API beside them
 constexpr std::size_t kPoolThreads = 12;

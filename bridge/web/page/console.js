@@ -5,7 +5,10 @@
   const token = new URLSearchParams(location.search).get('token') || '';
   const HEALTH = ['OK', 'SUSPECT', 'FAILED'];
   const COLOURS = ['#4caf50', '#f2c200', '#e53935'];
-  let config = null, cap = 12000, lastTable = 0, sortKey = 'name', sortUp = true;
+  // The plots take every 4th stream frame (5 Hz: 3000 points per 10 minutes, ~7 per pixel of a plot); the
+  // table and the health strip take every frame.
+  const PLOT_EVERY = 4;
+  let config = null, cap = 3000, lastTable = 0, sortKey = 'name', sortUp = true, frames = 0;
   const params = [];      // per parameter: latest values, plot data, graphs
   const graphs = [];      // every graph, redrawn round-robin
   let redrawAt = 0, prevBuses = null, ended = false;
@@ -97,22 +100,25 @@
     }
   }
 
-  function trim(a) { if (a.length > cap + 200) a.splice(0, a.length - cap); }
+  function trim(a) { if (a.length > cap + 100) a.splice(0, a.length - cap); }
 
   // One stream frame (public: the browser test feeds synthetic ones to measure the frame rate).
   function onFrame(f) {
     $('#clock').textContent = 't = ' + f.t.toFixed(1) + ' s';
+    const plotted = frames++ % PLOT_EVERY === 0;
     f.p.forEach((v, i) => {
       const p = params[i];
       if (!p || !v) return;
       const [m, r, s, res, ratio, h, reasons] = v;
       Object.assign(p, { measured: m, reference: r, sigma: s, residual: res, ratio, health: h, why: reasonsText(reasons), seen: true });
+      const last = p.healthRows[p.healthRows.length - 1];
+      if (!last || last[1] !== h) p.healthRows.push([f.t, h]);
+      if (p.healthRows.length > 4000) p.healthRows.splice(0, 1000);
+      if (!plotted) return;
       const band = r !== null && s !== null ? [r - p.k * s, r, r + p.k * s] : [null, r, null];
       p.rows[0].push([f.t, m === null ? null : [m, m, m], band]);
       p.rows[1].push([f.t, res, s === null ? null : p.k * s, s === null ? null : -p.k * s]);
       p.rows[2].push([f.t, ratio, 1]);
-      const last = p.healthRows[p.healthRows.length - 1];
-      if (!last || last[1] !== h) p.healthRows.push([f.t, h]);
       p.rows.forEach(trim);
       p.dirty = [true, true, true];
     });
@@ -130,9 +136,12 @@
     const counts = {};
     rows('#buses', st.buses, (b) => {
       const parts = [];
+      let shown = 0;
       for (const [k, v] of Object.entries(b)) {
         if (k === 'name' || k === 'kind' || typeof v !== 'number') continue;
-        const before = prevBuses && prevBuses.counts[b.name + '/' + k];
+        // As the terminal table: the first two counters always, the others once they are not zero.
+        if (shown++ >= 2 && v === 0) continue;
+        const before = prevBuses ? prevBuses.counts[b.name + '/' + k] : undefined;
         const rate = before !== undefined ? (v - before) / (now - prevBuses.at) : null;
         counts[b.name + '/' + k] = v;
         parts.push(k + ' ' + v + (rate !== null ? ' (' + rate.toFixed(rate >= 10 ? 0 : 1) + ')' : ''));
@@ -149,13 +158,15 @@
   function frameLoop() {
     const now = performance.now();
     if (now - lastTable > 200) { renderTable(false); lastTable = now; }
-    // At most three graphs per animation frame: the page stays responsive with 54 graphs of 10 minutes.
-    for (let k = 0, tries = 0; k < 3 && tries < graphs.length; ++tries) {
+    // Graphs redrawn round-robin, each at most once a second, one per animation frame: the page stays
+    // responsive with 54 graphs of 10 minutes, and a graph shows new data within a second or so.
+    for (let tries = 0; tries < graphs.length; ++tries) {
       const item = graphs[redrawAt++ % graphs.length];
-      if (!item.p.dirty || !item.p.dirty[item.i] || item.p.card.hidden) continue;
+      if (!item.p.dirty || !item.p.dirty[item.i] || item.p.card.hidden || now - (item.at || 0) < 1000) continue;
       item.p.dirty[item.i] = false;
+      item.at = now;
       item.g.updateOptions({ file: item.p.rows[item.i] });
-      ++k;
+      break;
     }
     requestAnimationFrame(frameLoop);
   }
@@ -204,7 +215,7 @@
 
   async function main() {
     config = await (await fetch('/api/config')).json();
-    cap = Math.round(config.history_s * config.stream_hz);
+    cap = Math.round(config.history_s * config.stream_hz / PLOT_EVERY);
     $('#bench').textContent = config.bench;
     for (const c of config.parameters)
       params.push(Object.assign({}, c, { measured: null, reference: null, residual: null, sigma: null, ratio: null, health: 0, why: '', seen: false, rows: [[], [], []], healthRows: [] }));
