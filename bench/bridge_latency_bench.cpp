@@ -9,12 +9,17 @@
 // CAN buses with emulated sensors republished onto readback buses, and Modbus devices (external `hilgate
 // emulate modbus` peers) polled and republished on a Modbus server (bench/bridge_latency_load.hpp). hilgate
 // is stopped with SIGINT; its exit code and summary are checked. Runs --runs times per record mode (on, off,
-// interleaved) and prints medians and ranges. See bench/bridge_latency_schedule.toml for the schedule.
+// interleaved) and prints medians and ranges; with --web-clients N, console off and on (`--web`, N /api/stream
+// readers), not recording. See bench/bridge_latency_schedule.toml for the schedule.
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
 #include <sched.h>
 #include <signal.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
 #include <sys/epoll.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -85,6 +90,7 @@ struct Options {
     int runs = 3;
     int tick_us = 1000;  // the converter hands words over in batches this often (an FTDI latency timer)
     std::vector<bool> records{true, false};  // record modes, interleaved within each run index
+    int web_clients = 0;  // > 0: console off and on (--web, this many /api/stream clients), interleaved, not recording
     std::string keep_dir;                    // keep the generated configuration and logs here
     int fifo_harness = 0, fifo_hilgate = 0;  // > 0: SCHED_FIFO at this priority (as chrt -f)
     bool baseline = false;  // a bare byte forwarder instead of hilgate: what the ptys and the machine cost
@@ -151,7 +157,7 @@ void set_fifo(int priority) {  // as chrt -f PRIORITY; 0: back to normal schedul
         throw std::runtime_error("SCHED_FIFO: not permitted");
 }
 
-pid_t start_hilgate(const Options& o, const std::string& dir, bool record) {
+pid_t start_hilgate(const Options& o, const std::string& dir, bool record, bool web) {
     const pid_t pid = fork();
     if (pid == 0) {
         const int out = ::open((dir + "/hilgate.out").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -174,6 +180,7 @@ pid_t start_hilgate(const Options& o, const std::string& dir, bool record) {
             args.insert(args.end(), {"--record", dir + "/runs/latency.db"});
         else
             args.push_back("--no-record");
+        if (web) args.insert(args.end(), {"--web", "127.0.0.1:0"});
         std::vector<char*> argv;
         for (auto& a : args) argv.push_back(a.data());
         argv.push_back(nullptr);
@@ -322,6 +329,52 @@ void check_hilgate_output(const std::string& dir, const LoadPlan& plan, const Lo
                      r.stopped_by_signal ? "stopped by SIGINT" : "NOT stopped by the SIGINT", dir.c_str());
 }
 
+// The console's stream clients, as browsers would be: each reads /api/stream until stopped.
+struct WebClients {
+    std::atomic<bool> stop{false};
+    std::atomic<std::uint64_t> bytes{0};
+    std::vector<std::thread> readers;
+    void start(int port, int n) {
+        for (int i = 0; i < n; ++i)
+            readers.emplace_back([this, port] {
+                const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+                sockaddr_in a{};
+                a.sin_family = AF_INET;
+                a.sin_port = htons(static_cast<std::uint16_t>(port));
+                a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+                const std::string request =
+                    "GET /api/stream HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) + "\r\n\r\n";
+                if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+                    ::write(fd, request.data(), request.size()) != static_cast<ssize_t>(request.size())) {
+                    ::close(fd);
+                    return;
+                }
+                char buffer[16384];
+                while (!stop) {
+                    pollfd p{fd, POLLIN, 0};
+                    if (poll(&p, 1, 100) != 1) continue;
+                    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+                    if (n <= 0) break;
+                    bytes += static_cast<std::uint64_t>(n);
+                }
+                ::close(fd);
+            });
+    }
+    void finish() {
+        stop = true;
+        for (auto& t : readers) t.join();
+        readers.clear();
+    }
+};
+
+// The port of "web console: http://127.0.0.1:PORT/?token=..." in hilgate's start-up lines.
+int web_port(const std::string& dir) {
+    const std::string err = read_text(dir + "/hilgate.err");
+    const auto at = err.find("web console: http://127.0.0.1:");
+    if (at == std::string::npos) throw std::runtime_error("no 'web console:' line: see " + dir + "/hilgate.err");
+    return std::stoi(err.substr(at + std::strlen("web console: http://127.0.0.1:")));
+}
+
 std::string run_dir(const Options& o, int index, bool record) {
     std::string dir = o.keep_dir.empty() ? std::string("/tmp/hilgate-latency-XXXXXX") : o.keep_dir;
     if (o.keep_dir.empty() && !mkdtemp(dir.data())) throw std::runtime_error("mkdtemp failed");
@@ -330,8 +383,9 @@ std::string run_dir(const Options& o, int index, bool record) {
     return dir;
 }
 
-RunResult run_once(const Options& o, const std::vector<Stream>& schedule, int index, bool record) {
-    const std::string dir = run_dir(o, index, record);
+RunResult run_once(const Options& o, const std::vector<Stream>& schedule, int index, bool record, bool web) {
+    const std::string dir = run_dir(o, index, record) + (web && !o.keep_dir.empty() ? "-web" : "");
+    std::filesystem::create_directories(dir + "/runs");
     LoadPlan plan = o.load;
     Peers peers;
     if (!o.baseline) peers = start_modbus_peers(o.hilgate, plan, dir);
@@ -343,13 +397,15 @@ RunResult run_once(const Options& o, const std::vector<Stream>& schedule, int in
     const std::string load_before = loadavg();
     std::atomic<bool> stop{false};
     std::thread receiver([&] { receive_loop(channels, stop); });  // from the start: nothing backs up
-    const pid_t pid = o.baseline ? start_forwarder(channels, o) : start_hilgate(o, dir, record);
+    const pid_t pid = o.baseline ? start_forwarder(channels, o) : start_hilgate(o, dir, record, web);
     if (!o.baseline && !wait_running(pid, dir)) {
         stop = true;
         receiver.join();
         stop_peers(peers);
         throw std::runtime_error("hilgate did not start: see " + dir + "/hilgate.err");
     }
+    WebClients clients;
+    if (web) clients.start(web_port(dir), o.web_clients);
     usleep(300'000);
     LoadWindow w;
     const std::string socket = dir + "/control.sock";
@@ -367,6 +423,7 @@ RunResult run_once(const Options& o, const std::vector<Stream>& schedule, int in
     usleep(200'000);  // the last republished words come out
     if (!o.baseline) sample_counters(socket, w.end, w.t_end), kill(pid, SIGINT);
     const int exit_code = wait_exit(pid);  // read until it ends: its write-drop counter stays meaningful
+    clients.finish();
     stop = true;
     receiver.join();
     stop_peers(peers);
@@ -374,6 +431,8 @@ RunResult run_once(const Options& o, const std::vector<Stream>& schedule, int in
     r.exit_code = exit_code;
     r.rss_mib = rss_mib;
     r.record = record;
+    r.web = web;
+    r.web_bytes = clients.bytes;
     r.load_before = load_before;
     r.load_after = loadavg();
     if (!o.keep_dir.empty() && (r.lost || r.unexpected)) write_lost(dir, r, c0.t_ns);
@@ -421,10 +480,16 @@ void print_load(const LoadPlan& plan, const RunResult& r) {
     std::fflush(stdout);
 }
 
-std::vector<RunResult> of_mode(const std::vector<RunResult>& runs, bool record) {
+// A run's mode: recording or not, the console serving clients or not.
+struct Mode {
+    bool record = false, web = false;
+    const char* name;
+};
+
+std::vector<RunResult> of_mode(const std::vector<RunResult>& runs, const Mode& m) {
     std::vector<RunResult> out;
     for (const auto& r : runs)
-        if (r.record == record) out.push_back(r);
+        if (r.record == m.record && r.web == m.web) out.push_back(r);
     return out;
 }
 
@@ -481,6 +546,8 @@ Options parse_options(int argc, char** argv) {
             o.tick_us = std::stoi(value());
         else if (a == "--no-record")
             o.records = {false};
+        else if (a == "--web-clients")
+            o.web_clients = std::stoi(value());
         else if (a == "--record") {
             const std::string v = value();
             if (v != "on" && v != "off" && v != "both") throw std::runtime_error("--record on|off|both");
@@ -541,9 +608,10 @@ void print_plan(const Options& o, const std::vector<Stream>& schedule) {
         "harness %s, hilgate %s, %d runs of %.0f s\n",
         o.channels, schedule.size(), rate, 100.0 * rate / (100e3 / 36.0), o.tick_us,
         o.baseline ? "BASELINE (byte forwarder, no hilgate)" : "hilgate",
-        o.records.size() == 2 ? "on and off (interleaved)"
-        : o.records[0]        ? "on"
-                              : "off",
+        o.web_clients > 0 && !o.baseline ? "off, the web console off and on (interleaved)"
+        : o.records.size() == 2          ? "on and off (interleaved)"
+        : o.records[0]                   ? "on"
+                                         : "off",
         o.fifo_harness > 0 ? "SCHED_FIFO" : "SCHED_OTHER", o.fifo_hilgate > 0 ? "SCHED_FIFO" : "SCHED_OTHER",
         o.runs, o.measure_s);
     if (o.baseline) return;
@@ -571,25 +639,27 @@ int harness(int argc, char** argv) {
         if (sched_setaffinity(0, sizeof set, &set) != 0) throw std::runtime_error("--cpus: harness CPUs refused");
     }
     print_plan(o, schedule);
+    std::vector<Mode> modes;
+    if (o.web_clients > 0 && !o.baseline)
+        modes = {{false, true, "web"}, {false, false, "no-web"}};
+    else
+        for (const bool record : o.records) modes.push_back({record, false, o.baseline ? "" : record ? "record" : "no-rec"});
     std::vector<RunResult> runs;
     for (int i = 0; i < o.runs; ++i)
-        for (const bool record : o.records) {
-            runs.push_back(run_once(o, schedule, i, record));
-            const std::string what = "run " + std::to_string(i + 1) +
-                                     (o.baseline ? ""
-                                      : record   ? " record"
-                                                 : " no-rec");
+        for (const Mode& mode : modes) {
+            runs.push_back(run_once(o, schedule, i, mode.record, mode.web));
+            const std::string what = "run " + std::to_string(i + 1) + (*mode.name ? " " : "") + mode.name;
             print(what.c_str(), runs.back());
             if (!o.baseline) print_load(o.load, runs.back());
+            if (mode.web)
+                std::printf("%-14s web console: %d stream clients read %.1f KiB\n", "", o.web_clients,
+                            static_cast<double>(runs.back().web_bytes) / 1024);
         }
     bool met = true;
     std::vector<double> p99s;
-    for (const bool record : o.records) {
-        const auto mode = of_mode(runs, record);
-        const RunResult m = print_median(o.baseline ? "median"
-                                         : record   ? "median record"
-                                                    : "median no-rec",
-                                         mode);
+    for (const Mode& mode_ : modes) {
+        const auto mode = of_mode(runs, mode_);
+        const RunResult m = print_median((std::string("median") + (*mode_.name ? " " : "") + mode_.name).c_str(), mode);
         std::uint64_t lost = 0;
         bool clean = true;
         for (const auto& r : mode) {
@@ -599,7 +669,11 @@ int harness(int argc, char** argv) {
         met = met && m.p99_us <= 200 && m.cpu_pct < 15 && lost == 0 && clean;
         p99s.push_back(m.p99_us);
     }
-    if (p99s.size() == 2)
+    if (p99s.size() == 2 && o.web_clients > 0)
+        std::printf("the console with %d clients changes p99 by %+.1f %% (median %.1f us vs %.1f us off; compare the "
+                    "ranges)\n",
+                    o.web_clients, 100.0 * (p99s[0] / p99s[1] - 1), p99s[0], p99s[1]);
+    else if (p99s.size() == 2)
         std::printf(
             "recording raises p99 by %+.1f %% (median %.1f us recording vs %.1f us not; issue 8: <= +10 "
             "%%)\n",

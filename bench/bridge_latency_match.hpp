@@ -31,6 +31,8 @@ struct RunResult {
     std::vector<std::int64_t>
         lost_twins;                  // when a word equal to it came out, relative to its sending (-1: never)
     bool record = false;             // this run recorded to SQLite
+    bool web = false;                // this run served the web console to --web-clients stream clients
+    std::uint64_t web_bytes = 0;     // what those clients read
     bool summary_printed = false;    // hilgate's final summary ("VERDICT: …") is in its output
     bool stopped_by_signal = false;  // … and says the run ended on the harness's SIGINT
     LoadResult load;                 // the CAN / Modbus load beside the ARINC-429 channels

@@ -169,3 +169,40 @@ TEST_CASE("web: the feed copies into its rings and counts what they refuse") {
     CHECK(health["to"] == "FAILED");
     CHECK(health["p"] == 2);
 }
+
+#include "bridge/config/bridge_config.hpp"
+
+namespace {
+hilgate::config::BridgeConfig parse_web(const std::string& web) {
+    const std::string text = "[bench]\nname = \"w\"\n[web]\n" + web;
+    return hilgate::config::parse_bridge_config(toml::parse(text, std::string_view("web.toml")), "web.toml");
+}
+std::string web_error(const std::string& web) {
+    try {
+        parse_web(web);
+    } catch (const std::exception& e) {  // ConfigError: file:line: message
+        return e.what();
+    }
+    return "";
+}
+}  // namespace
+
+TEST_CASE("web: the [web] table, its defaults and its file:line errors") {
+    const auto c = parse_web("port = 8088\n");
+    REQUIRE(c.web);
+    CHECK(c.web->address == "127.0.0.1");
+    CHECK(c.web->port == 8088);
+    CHECK(c.web->stream_hz == 20);
+    CHECK(c.web->history_s == 600);
+    CHECK_FALSE(parse_web("").web->token_file.size());
+    CHECK(web_error("port = 70000\n").starts_with("web.toml:4:"));
+    CHECK(web_error("stream_hz = 50\n").find("stream_hz is 10..20") != std::string::npos);
+    CHECK(web_error("adress = \"127.0.0.1\"\n").find("web.toml:4: unknown key 'adress' in [web]") == 0);
+    CHECK(web_error("address = \"bench.local\"\n").find("IPv4 literal") != std::string::npos);
+    ::unsetenv("HILGATE_WEB_TOKEN");
+    CHECK(web_error("address = \"0.0.0.0\"\n").find("needs a token of your own") != std::string::npos);
+    CHECK(web_error("token_env = \"HILGATE_WEB_NO_SUCH_VARIABLE\"\n").find("is not set") != std::string::npos);
+    ::setenv("HILGATE_WEB_TEST_TOKEN2", "0123456789abcdef0123", 1);
+    CHECK(parse_web("address = \"0.0.0.0\"\ntoken_env = \"HILGATE_WEB_TEST_TOKEN2\"\n").web->address == "0.0.0.0");
+    CHECK(web_error("token_file = \"/nonexistent/token\"\n").starts_with("web.toml:"));
+}
