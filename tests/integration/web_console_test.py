@@ -170,10 +170,11 @@ try:
         let t = 10000;
         for (let k = 0; k < 12000; ++k) c.onFrame(frame(t += 0.05));
         const live = setInterval(() => c.onFrame(frame(t += 0.05)), 50);
-        c.measureFps(2000).then(() => c.measureFps(8000)).then((fps) => { clearInterval(live); done(fps); });
+        c.measureFps(2000).then(() => c.measureFps(8000)).then((fps) => { clearInterval(live); done([fps, c.points()]); });
     """)
+    fps, points = fps
     print(f"web console: {fps:.1f} frames/s (requestAnimationFrame) with 18 parameters x 10 min "
-          f"(54 plots of 3000 points), fed at 20 Hz, headless chromium on this machine")
+          f"(54 plots of {points} points), fed at 20 Hz, headless chromium on this machine")
     errors = [e["message"] for e in driver.get_log("browser") if e["level"] == "SEVERE" or "Content Security" in e["message"]]
     check(not errors, f"{len(errors)} errors in the browser's log, the first: {errors[:3]}")
 finally:

@@ -5,9 +5,9 @@
   const token = new URLSearchParams(location.search).get('token') || '';
   const HEALTH = ['OK', 'SUSPECT', 'FAILED'];
   const COLOURS = ['#4caf50', '#f2c200', '#e53935'];
-  // The plots take every 4th stream frame (5 Hz: 3000 points per 10 minutes, ~7 per pixel of a plot); the
+  // The plots take every 8th stream frame (2.5 Hz: 1500 points per 10 minutes, ~3.5 per pixel of a plot); the
   // table and the health strip take every frame.
-  const PLOT_EVERY = 4;
+  const PLOT_EVERY = 8;
   let config = null, cap = 3000, lastTable = 0, sortKey = 'name', sortUp = true, frames = 0;
   const params = [];      // per parameter: latest values, plot data, graphs
   const graphs = [];      // every graph, redrawn round-robin
@@ -232,6 +232,6 @@
       requestAnimationFrame(tick);
     });
   }
-  window.hilgateConsole = { onFrame, measureFps, params: () => params.length };
+  window.hilgateConsole = { onFrame, measureFps, params: () => params.length, points: () => params[0].rows[0].length };
   document.addEventListener('DOMContentLoaded', main);
 })();
