@@ -44,7 +44,10 @@ public:
     // Runs `f` on the engine's thread at the next loop turn; callable from any thread (MQTT commands).
     void post(std::function<void()> f);
     // Recorders and publishers; not owned; called on the frame path (see observer.hpp).
-    void add_observer(RunObserver* o) { observers_.push_back(o); }
+    void add_observer(RunObserver* o) {
+        observers_.push_back(o);
+        frames_wanted_ = frames_wanted_ || o->wants_frames();
+    }
 
     // What happened, for the status view, the summary and the record.
     double now_s() const { return now_s_; }
@@ -74,7 +77,7 @@ private:
     double clock_s() const override;
     double speed() const override { return speed_; }
     void on_measurement(std::size_t parameter, const Measurement& m) override;
-    bool wants_frames() const override { return !observers_.empty(); }
+    bool wants_frames() const override { return frames_wanted_; }
     void on_frame(const FrameRecord& f) override;
     void on_event(std::string_view name) override;
 
@@ -106,6 +109,7 @@ private:
     std::uint64_t late_ticks_ = 0, held_ticks_ = 0;
     std::function<void()> status_printer_;
     std::vector<RunObserver*> observers_;
+    bool frames_wanted_ = false;  // an observer takes raw frames (RunObserver::wants_frames)
     std::unique_ptr<class ControlServer> control_;
     std::size_t events_reported_ = 0;
     std::vector<bool> fault_active_;

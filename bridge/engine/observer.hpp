@@ -74,6 +74,8 @@ class RunObserver {
     virtual void on_fault(std::string_view name, std::string_view target, bool active, double t_s) = 0;
     // Every raw frame in and out, when the observer wants them (the recorder does; a publisher need not).
     virtual void on_frame(const FrameRecord&) {}
+    // False: the engine need not build a FrameRecord per raw frame for this observer (the web console).
+    virtual bool wants_frames() const { return true; }
     // Stimulus readbacks, states and traffic (the recorder keeps them; others may ignore them).
     virtual void on_stimulus(const StimulusRecord&) {}
 };

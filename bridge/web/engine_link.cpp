@@ -67,8 +67,8 @@ std::unique_ptr<WebConsole> start_console(engine::Engine& e, const config::Bridg
     // Set after construction: the console outlives none of the engine's posted work (it is destroyed first,
     // on the engine's thread, after the loop stopped running posted work).
     if (poll_state) console->set_request_state([&e, c] { e.post([&e, c] { c->set_state(state_json(e)); }); });
-    e.add_observer(console->feed());
     console->start();
+    e.add_observer(console->feed());  // once started: a console that failed to bind leaves no observer behind
     return console;
 }
 

@@ -38,6 +38,7 @@ class WebFeed final : public engine::RunObserver {
     void on_sample(const engine::SampleRecord& s) override;
     void on_health(const engine::HealthEvent& e) override;
     void on_fault(std::string_view name, std::string_view target, bool active, double t_s) override;
+    bool wants_frames() const override { return false; }  // no raw frames: the engine builds none for it
 
     // Console thread.
     template <class F>
