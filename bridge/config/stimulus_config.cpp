@@ -4,6 +4,7 @@
 
 #include "bridge/config/bridge_config.hpp"
 #include "bridge/config/toml_reader.hpp"
+#include "models/truth/bench_truth.hpp"
 #include "models/truth/truth_state.hpp"
 
 namespace hilgate::config {
@@ -18,7 +19,7 @@ std::string_view truth_unit(std::string_view name) {
 
 StimulusQuantityConfig parse_quantity(const StimulusConfig& s, const std::string& name, const toml::table& t,
                                       const std::vector<ParameterConfig>& parameters) {
-    check_keys(t, kStimulusQuantityKeys, "a [stimulus.quantity.NAME] table");
+    check_table_keys(t, {"stimulus.quantity"});
     const auto* q = s.profile.find(name);
     if (!q) {
         std::string known;
@@ -47,7 +48,14 @@ StimulusQuantityConfig parse_quantity(const StimulusConfig& s, const std::string
     if (c.settle.tolerance <= 0 && !q->settled_mask && !q->measure_flag)
         fail_at(t, "quantity '" + name + "' needs a tolerance: the profile gives no at-set-point flag");
     if (c.settle.dwell_s < 0 || c.settle.max_wait_s <= 0) fail_at(t, "dwell_s >= 0 and max_wait_s > 0");
-    c.readback_is_truth = get<bool>(t, "truth").value_or(true);
+    // A readback replaces its truth quantity where the bench truth can take it; elsewhere (a table's rate) it
+    // only gates the parameters it feeds.
+    models::BenchQuantity settable{};
+    const bool can_be_truth = models::parse_bench_quantity(c.setpoint, settable);
+    c.readback_is_truth = get<bool>(t, "truth").value_or(can_be_truth);
+    if (c.readback_is_truth && !can_be_truth)
+        fail_at(*t.get("truth"), "truth." + c.setpoint + " cannot be taken from a readback (the bench truth takes " +
+                                     std::string(models::bench_quantities_text()) + "): truth = false");
     if (const toml::node* f = t.get("feeds")) {
         const toml::array* list = f->as_array();
         if (!list) fail_at(*f, "feeds is a list of parameter names");
@@ -63,7 +71,7 @@ StimulusQuantityConfig parse_quantity(const StimulusConfig& s, const std::string
 }
 
 StimulusConfig parse_one(const toml::table& t, const std::vector<ParameterConfig>& parameters) {
-    check_keys(t, kStimulusKeys, "a [[stimulus]] entry");
+    check_table_keys(t, {"stimulus"});
     StimulusConfig s;
     s.file = source_file(t);
     s.line = source_line(t);
@@ -94,6 +102,14 @@ StimulusConfig parse_one(const toml::table& t, const std::vector<ParameterConfig
         s.baud = static_cast<int>(get<std::int64_t>(t, "baud").value_or(s.baud));
         s.frame = get<std::string>(t, "frame").value_or(s.frame);
     }
+    if (const toml::node* slave = t.get("slave")) {
+        if (s.profile.transport != stimulus::Transport::modbus)
+            fail_at(*slave, "slave is for Modbus profiles; '" + s.profile.name + "' speaks SCPI");
+        s.slave = static_cast<int>(get<std::int64_t>(t, "slave").value_or(0));
+        if (s.slave < 1 || s.slave > 247) fail_at(*slave, "slave is a Modbus unit id, 1..247");
+    }
+    if (s.profile.transport == stimulus::Transport::modbus && !s.serial.empty() && !t.get("frame"))
+        s.frame = "8E1";  // Modbus RTU's default
     s.rate_hz = get<double>(t, "rate_hz").value_or(s.rate_hz);
     if (!(s.rate_hz > 0 && s.rate_hz <= 1000)) fail_at(*t.get("rate_hz"), "rate_hz is 0..1000 set-points per second");
     s.reconnect_max_s = get<double>(t, "reconnect_max_s").value_or(s.reconnect_max_s);

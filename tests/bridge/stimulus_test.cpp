@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "bridge/config/config_keys.hpp"
 #include "bridge/config/config_error.hpp"
 #include "bridge/config/stimulus_config.hpp"
 #include "bridge/engine/channel.hpp"
@@ -71,7 +72,7 @@ measure = "X?"
 
 TEST_CASE("every shipped profile loads, and a profile error names its line") {
     const auto names = shipped_profiles();
-    CHECK(names.size() == 4);
+    CHECK(names.size() == 6);
     for (auto n : names) {
         const Profile p = load_profile(std::string(n));
         CHECK(p.name == n);
@@ -206,11 +207,11 @@ TEST_CASE("bench truth keeps air data consistent: pressure altitude, static pres
 }
 
 namespace hilgate::cli {
-std::optional<std::string> help_topic(std::string_view name);
+std::optional<std::string> help_topic(std::string_view name, std::span<const std::string_view> args);
 }
 
 TEST_CASE("hilgate help stimulus documents every key the parsers accept") {
-    const auto text = cli::help_topic("stimulus");
+    const auto text = cli::help_topic("stimulus", {});
     REQUIRE(text);
     // The keys a reference line documents: its first column, "name" or "a, b, c", before two spaces.
     std::set<std::string> documented;
@@ -226,11 +227,11 @@ TEST_CASE("hilgate help stimulus documents every key the parsers accept") {
         }
     }
     const auto has = [&](std::string_view k) { return documented.count(std::string(k)) == 1; };
-    for (auto k : config::kStimulusKeys) CHECK_MESSAGE(has(k), k);
-    for (auto k : config::kStimulusQuantityKeys) CHECK_MESSAGE(has(k), k);
+    for (auto k : config::key_names(config::config_table("stimulus"))) CHECK_MESSAGE(has(k), k);
+    for (auto k : config::key_names(config::config_table("stimulus.quantity"))) CHECK_MESSAGE(has(k), k);
     for (auto k : kProfileKeys) CHECK_MESSAGE(has(k), k);
     for (auto k : kProfileQuantityKeys) CHECK_MESSAGE(has(k), k);
-    CHECK_FALSE(cli::help_topic("no-such-topic"));
+    CHECK_FALSE(cli::help_topic("no-such-topic", {}));
 }
 
 namespace {
@@ -273,7 +274,7 @@ TEST_CASE("an error after start-up still sends the safe state before the engine 
 }
 
 TEST_CASE("the two-letter test set (CR) and the rate table (echoed prefix) run through the same session") {
-    for (const char* name : {"laversab-6300", "acutrol-rate-table"}) {
+    for (const char* name : {"laversab-6300", "acutrol-rate-table", "acutrol-rate-table-rate"}) {
         CAPTURE(name);
         Instrument device(load_profile(name), InstrumentSettings{});
         InstrumentLink link(device);
@@ -319,4 +320,18 @@ TEST_CASE("a sample taken while its stimulus is unsettled is not judged: the hea
     c.on_measurement(sample(1.1, 1500.0), ref, events, 0);
     CHECK(c.validator().health() == validate::Health::suspect);  // judged again
     CHECK((c.validator().reasons() & validate::kStimulus) == 0);
+}
+
+TEST_CASE("a rate table in rate mode follows a body rate; its readback gates but cannot be the bench truth") {
+    const std::string head = "[[stimulus]]\nname = \"table\"\nprofile = \"acutrol-rate-table-rate\"\n"
+                             "tcp = \"127.0.0.1:9888\"\n[stimulus.quantity.rate]\n";
+    const auto config = config::parse_bridge_config(toml::parse(head), "t.toml");
+    REQUIRE(config.stimuli.size() == 1);
+    CHECK(config.stimuli[0].quantities[0].setpoint == "yaw_rate_degps");
+    CHECK_FALSE(config.stimuli[0].quantities[0].readback_is_truth);
+    const auto error = error_of([&] {
+        config::parse_bridge_config(toml::parse(head + "truth = true\n", std::string_view("t.toml")), "t.toml");
+    });
+    CHECK(error.find("t.toml:6:") == 0);
+    CHECK(error.find("truth.yaw_rate_degps cannot be taken from a readback") != std::string::npos);
 }
