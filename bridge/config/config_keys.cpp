@@ -20,6 +20,7 @@ constexpr KeyDoc kTopLevel[] = {
     {"bus", "[[tables]]", "-", "", "an ARINC-429 converter, CAN interface, Modbus server or device, GPIO chip"},
     {"parameter", "[[tables]]", "-", "", "a value: its model, where it is read, where it is republished, its gates"},
     {"mqtt", "table", "-", "", "publish values and health to an MQTT broker, take commands from it"},
+    {"web", "table", "-", "", "the live web console (also `--web [ADDR:]PORT`)"},
     {"fusion", "[[tables]]", "-", "", "a fused substitute for a FAILED parameter, from the other sensors"},
     {"stimulus", "[[tables]]", "-", "", "bench equipment commanded from the truth (the closed loop)"},
     {"record", "table", "-", "", "what the run does when the record cannot be written"},
@@ -298,6 +299,15 @@ constexpr KeyDoc kMqtt[] = {
     {"commands", "bool", "true", "", "take commands on <prefix>/<bench>/cmd/<verb>"},
 };
 
+constexpr KeyDoc kWeb[] = {
+    {"address", "string", "\"127.0.0.1\"", "", "an IPv4 literal; another than 127.x.x.x needs token_file or token_env"},
+    {"port", "integer", "8080", "", "1..65535; 0: any free port"},
+    {"token_file", "string", "-", "", "the run's token, first line of this file (at least 16 characters)"},
+    {"token_env", "string", "-", "", "or an environment variable holding it (HILGATE_WEB_TOKEN when neither is set)"},
+    {"stream_hz", "number", "20", "Hz", "/api/stream frames per second, 10..20"},
+    {"history_s", "number", "600", "s", "what a late joiner receives first, up to 3600"},
+};
+
 constexpr KeyDoc kFusionAltitude[] = {
     {"type", "string", "required", "", "\"altitude\": the baro + radio altimeter blend"},
     {"baro", "string", "required", "", "the barometric altitude [[parameter]]"},
@@ -430,6 +440,7 @@ constexpr TableDoc kTables[] = {
     {"binding.gpio.source", "source on a gpio bus", "a source binding on a gpio bus", "a GPIO input", kBindingGpio},
     {"mqtt", "[mqtt]", "[mqtt]", "an MQTT broker", kMqtt},
     {"record", "[record]", "[record]", "the record's write failures (a full disk)", kRecord},
+    {"web", "[web]", "[web]", "the live web console (docs/web-console.md)", kWeb},
     {"fusion.altitude", "[[fusion]] type = \"altitude\"", "an altitude [[fusion]]", "baro + radio altimeter blend", kFusionAltitude},
     {"fusion.ins_gnss", "[[fusion]] type = \"ins_gnss\"", "an ins_gnss [[fusion]]", "INS + GNSS Kalman filter (latitude, longitude)", kFusionInsGnss},
     {"stimulus", "[[stimulus]]", "a [[stimulus]] entry", "a test set or rate table commanded from the truth", kStimulus},
