@@ -11,22 +11,12 @@
 #include <thread>
 
 #include "bridge/engine/event_loop.hpp"
+#include "bridge/record/fixed_text.hpp"
 #include "bridge/record/schema.hpp"
 #include "bridge/record/sqlite_db.hpp"
 #include "drivers/sched/placement.hpp"
 
 namespace hilgate::record {
-
-namespace {
-
-template <std::size_t N>
-void copy_name(char (&dst)[N], std::string_view src) {
-    const std::size_t n = std::min(src.size(), sizeof dst - 1);
-    if (n > 0) std::memcpy(dst, src.data(), n);  // an empty view may have no data() at all (UB for memcpy)
-    dst[n] = '\0';
-}
-
-}  // namespace
 
 namespace {
 
@@ -161,8 +151,8 @@ void SqliteRecorder::on_fault(std::string_view name, std::string_view target, bo
     ev.kind = Event::Kind::fault;
     ev.active = active;
     ev.t_s = t_s;
-    copy_name(ev.name, name);
-    copy_name(ev.target, target);
+    copy_fixed(ev.name, name);
+    copy_fixed(ev.target, target);
     if (!push_or_wait(events_, ev)) events_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -173,10 +163,10 @@ void SqliteRecorder::on_stimulus(const engine::StimulusRecord& r) {
     ev.stimulus = r.kind;
     ev.commanded = r.commanded;
     ev.actual = r.actual;
-    copy_name(ev.name, r.device);
-    copy_name(ev.target, r.text);
-    copy_name(ev.quantity, r.quantity);
-    copy_name(ev.settle, r.settle);
+    copy_fixed(ev.name, r.device);
+    copy_fixed(ev.target, r.text);
+    copy_fixed(ev.quantity, r.quantity);
+    copy_fixed(ev.settle, r.settle);
     if (!push_or_wait(events_, ev)) events_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 

@@ -9,6 +9,7 @@
 
 #include "bridge/config/toml_reader.hpp"
 #include "drivers/modbus/register_command.hpp"
+#include "drivers/number_text.hpp"
 
 namespace hilgate::stimulus {
 
@@ -227,25 +228,8 @@ std::string fill(std::string_view command_template, double value) {
     return out;
 }
 
-namespace {
-
-std::string_view trim(std::string_view s) {
-    while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r' || s.back() == '\n'))
-        s.remove_suffix(1);
-    return s;
-}
-
-std::optional<double> number(std::string_view field) {
-    field = trim(field);
-    if (field.starts_with('+')) field.remove_prefix(1);
-    double v = 0;
-    const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
-    if (ec != std::errc{} || end != field.data() + field.size() || !std::isfinite(v)) return std::nullopt;
-    return v;
-}
-
-}  // namespace
+using text::number;
+using text::trim;
 
 // The reply without the echo of `query`; empty when it does not start with one.
 std::optional<std::string_view> without_echo(std::string_view reply, std::string_view query) {

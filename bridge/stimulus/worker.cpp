@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "bridge/engine/event_loop.hpp"
+#include "bridge/record/fixed_text.hpp"
 #include "bridge/stimulus/modbus_link.hpp"
 #include "drivers/net/tcp_stream.hpp"
 #include "drivers/sched/placement.hpp"
@@ -46,12 +47,6 @@ std::vector<NamedCount> named_counters(const WorkerCounters& c) {
 namespace {
 
 double mono_s() { return static_cast<double>(engine::monotonic_ns()) * 1e-9; }
-
-void copy_text(std::array<char, 104>& to, std::string_view text) {
-    const std::size_t n = std::min(text.size(), to.size() - 1);
-    if (n > 0) std::memcpy(to.data(), text.data(), n);  // an empty view may have no data() (UB for memcpy)
-    to[n] = '\0';
-}
 
 // A Modbus device's link: the same endpoint keys, with the profile's timeout as the response timeout.
 Result<std::unique_ptr<LineLink>> open_modbus(const config::StimulusConfig& c) {
@@ -123,7 +118,7 @@ void StimulusWorker::log(TrafficKind kind, std::string_view text) {
     e.kind = StimulusEvent::Kind::traffic;
     e.traffic = kind;
     e.mono_ns = engine::monotonic_ns();
-    copy_text(e.text, text);
+    record::copy_fixed(e.text, text);
     push(e);
 }
 
@@ -133,7 +128,7 @@ void StimulusWorker::set_state(DeviceState s, std::string_view why) {
     e.kind = StimulusEvent::Kind::state;
     e.state = s;
     e.mono_ns = engine::monotonic_ns();
-    copy_text(e.text, why);
+    record::copy_fixed(e.text, why);
     push(e);
     const std::uint64_t one = 1;
     [[maybe_unused]] auto n = ::write(notify_fd_, &one, sizeof one);

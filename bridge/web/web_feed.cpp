@@ -7,16 +7,11 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 
+#include "bridge/record/fixed_text.hpp"
+
 namespace hilgate::web {
 
 namespace {
-
-template <std::size_t N>
-void copy_name(std::array<char, N>& to, std::string_view from) {
-    const std::size_t n = std::min(from.size(), N - 1);
-    if (n) std::memcpy(to.data(), from.data(), n);
-    to[n] = '\0';
-}
 
 void number(std::string& out, double v) {
     if (!std::isfinite(v)) out += "null";
@@ -55,8 +50,8 @@ void WebFeed::on_fault(std::string_view name, std::string_view target, bool acti
     slot.kind = EdgeSlot::Kind::fault;
     slot.active = active;
     slot.t_s = t_s;
-    copy_name(slot.name, name);
-    copy_name(slot.target, target);
+    record::copy_fixed(slot.name, name);
+    record::copy_fixed(slot.target, target);
     if (!edges_.push(slot)) dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 

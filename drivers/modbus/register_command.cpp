@@ -1,27 +1,16 @@
 #include "drivers/modbus/register_command.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <vector>
+
+#include "drivers/number_text.hpp"
 
 namespace hilgate::modbus {
 
 namespace {
 
-std::string_view trim(std::string_view s) {
-    while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-    return s;
-}
-
-std::optional<double> number(std::string_view s) {
-    s = trim(s);
-    if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-    double v = 0;
-    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (ec != std::errc{} || end != s.data() + s.size() || !std::isfinite(v)) return std::nullopt;
-    return v;
-}
+using text::number;
+using text::trim;
 
 std::vector<std::string_view> split(std::string_view s, char by) {
     std::vector<std::string_view> out;
