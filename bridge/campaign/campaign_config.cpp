@@ -13,7 +13,7 @@ namespace {
 using config::fail_at;
 using config::get;
 
-constexpr std::string_view kCampaignTables[] = {"campaign", "acceptance", "matrix", "search"};
+constexpr std::string_view kCampaignTables[] = {"campaign", "acceptance", "matrix", "search", "sut"};
 
 std::vector<double> numbers(const toml::table& t, std::string_view key, std::string_view what) {
     const toml::node* node = t.get(key);
@@ -168,6 +168,43 @@ void parse_head(CampaignConfig& c, const toml::table& head) {
     if (c.duration_s <= 0) fail_at(head, "the campaign needs a duration: duration_s here or in the bench");
 }
 
+// [sut]: the SUT's output is a bench parameter read from a bus hilgate does not play itself.
+SutSpec parse_sut(const CampaignConfig& c, const toml::table& t) {
+    constexpr std::string_view what = "[sut]";
+    config::check_table_keys(t, {"sut"}, what);
+    SutSpec s;
+    s.file = config::source_file(t);
+    s.line = config::source_line(t);
+    const auto name = config::require<std::string>(t, "parameter", what);
+    const auto& params = c.bench.parameters;
+    std::size_t i = 0;
+    while (i < params.size() && params[i].name != name) ++i;
+    if (i == params.size()) fail_at(*t.get("parameter"), "no [[parameter]] '" + name + "' in the bench");
+    const auto& p = params[i];
+    if (!p.source)
+        fail_at(*t.get("parameter"), "'" + name + "' has no source: the SUT's output is read from a bus");
+    const config::BusConfig* bus = config::find_bus(c.bench, p.source->bus);
+    if (bus && bus->emulate)
+        fail_at(*t.get("parameter"), "'" + name + "' comes from bus '" + bus->name +
+                                         "', which hilgate emulates: the SUT's output comes from a bus it writes");
+    s.parameter = i;
+    const auto text = config::require<std::string>(t, "condition", what);
+    auto condition = parse_sut_condition(text);
+    if (!condition) fail_at(*t.get("condition"), condition.error());
+    s.condition = std::move(*condition);
+    const bool a429 = bus && bus->kind == config::BusKind::a429;
+    if (s.condition.kind == SutCondition::Kind::ssm && !a429)
+        fail_at(*t.get("condition"), "an SSM condition needs an ARINC-429 source; '" + name + "' comes from '" +
+                                         p.source->bus + "'");
+    if (s.condition.kind == SutCondition::Kind::bit && (a429 ? s.condition.bit < 1 : s.condition.bit > 31))
+        fail_at(*t.get("condition"), a429 ? "ARINC-429 bits are numbered 1..32" : "raw bits are numbered 0..31");
+    if (auto w = get<double>(t, "window_s")) {
+        if (*w <= 0) fail_at(*t.get("window_s"), "window_s is > 0");
+        s.window_s = *w;
+    }
+    return s;
+}
+
 }  // namespace
 
 std::string_view default_magnitude_key(std::string_view type) {
@@ -217,6 +254,8 @@ CampaignConfig load_campaign(const std::string& path) {
         for (const auto& row : *s)
             row.is_table() ? parse_search(c, *row.as_table(), defaults)
                            : fail_at(row, "[[search]] entries are tables");
+    if (const toml::node* sut = campaign_tables.get("sut"))
+        c.sut = sut->is_table() ? parse_sut(c, *sut->as_table()) : (fail_at(*sut, "[sut] is a table"), SutSpec{});
     if (c.rows.empty() && c.searches.empty())
         throw config::ConfigError(path, 1, "no [[matrix]] and no [[search]]");
     return c;

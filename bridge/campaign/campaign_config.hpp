@@ -12,11 +12,14 @@
 //                start_s = [...] (or one number), for_s (window length, default 60), fault = { other keys },
 //                acceptance = { ... } (overrides)
 //   [[search]]   target, type, from, to, resolution, within_s, start_s, for_s, p_detect, fault = { ... }
+//   [sut]        parameter, condition, window_s: the system under test judges (sut_judge.hpp), not hilgate
 #include <toml++/toml.h>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "bridge/campaign/sut_condition.hpp"
 #include "bridge/config/bridge_config.hpp"
 
 namespace hilgate::campaign {
@@ -46,6 +49,17 @@ struct SearchSpec {
     double from = 0, to = 0, resolution = 0;
 };
 
+// [sut]: the cells run live in real time, and a cell's detection is the system under test reacting: the first
+// time `condition` turns true on `parameter` (a bench parameter read from a bus the SUT writes) after the
+// injection, within `window_s`. Turning true before the injection is a false alarm.
+struct SutSpec {
+    std::size_t parameter = 0;  // into bench.parameters
+    SutCondition condition;
+    std::optional<double> window_s;  // unset: each row's for_s
+    std::string file;
+    int line = 0;
+};
+
 struct CampaignConfig {
     std::string path;
     std::string name;
@@ -54,6 +68,7 @@ struct CampaignConfig {
     double duration_s = 0;
     std::vector<RowSpec> rows;
     std::vector<SearchSpec> searches;
+    std::optional<SutSpec> sut;  // set: the system under test is the judge
 };
 
 // True when the file's top level has a [campaign] table (hilgate check tells the two kinds apart).

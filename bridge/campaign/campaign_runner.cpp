@@ -7,6 +7,8 @@
 #include <mutex>
 #include <thread>
 
+#include "bridge/campaign/sut_judge.hpp"
+
 namespace hilgate::campaign {
 
 namespace {
@@ -22,16 +24,17 @@ class Executor {
     Executor(const CampaignConfig& c, const RunControl& control, std::size_t total)
         : c_(c), control_(control), total_(total) {}
 
-    bool stopped() const { return control_.stop && control_.stop->load(); }
+    bool stopped() const { return interrupted_ || (control_.stop && control_.stop->load()); }
 
-    // Judges every job on up to control.jobs threads; a job left when the stop flag is set is skipped.
+    // Judges every job on up to control.jobs threads (one: a SUT judges live, on its one set of buses); a job
+    // left when the stop flag is set is skipped.
     void run(std::vector<Job>& jobs) {
         std::atomic<std::size_t> next{0};
         const auto work = [&] {
             for (std::size_t i; (i = next++) < jobs.size();) judge(jobs[i]);
         };
         const unsigned n =
-            std::max(1u, std::min<unsigned>(control_.jobs, static_cast<unsigned>(jobs.size())));
+            c_.sut ? 1u : std::max(1u, std::min<unsigned>(control_.jobs, static_cast<unsigned>(jobs.size())));
         std::vector<std::thread> threads;
         for (unsigned t = 1; t < n; ++t) threads.emplace_back(work);
         work();
@@ -52,7 +55,14 @@ class Executor {
             r.message = "interrupted before it ran";
             return;
         } else {
-            r.result = judge_cell(c_, job.row, r.magnitude, r.seed, job.duration_s);
+            r.result = c_.sut ? judge_sut_cell(c_, job.row, r.magnitude, r.seed, job.duration_s)
+                              : judge_cell(c_, job.row, r.magnitude, r.seed, job.duration_s);
+            if (r.result.interrupted) {  // the live engine took the Ctrl-C: this cell and the rest are not run
+                interrupted_ = true;
+                r.verdict = Verdict::skipped;
+                r.message = "interrupted while it ran";
+                return;
+            }
             const std::lock_guard lock(mutex_);
             if (control_.on_cell) control_.on_cell(r);
         }
@@ -65,6 +75,7 @@ class Executor {
     const RunControl& control_;
     std::size_t total_, done_ = 0;
     std::mutex mutex_;
+    std::atomic<bool> interrupted_{false};
 };
 
 Job make_job(const CampaignConfig& c, const RowSpec& row, double magnitude, std::uint64_t seed,
@@ -93,7 +104,7 @@ std::string false_alarm_text(const std::vector<engine::FalseAlarm>& fa, int allo
 }
 
 // A cell against its acceptance; a miss fails the cell only when its row misses its detection probability.
-void judge_cell_verdict(CellRecord& r, const Acceptance& a, bool row_meets_p_detect) {
+void judge_cell_verdict(CellRecord& r, const Acceptance& a, bool row_meets_p_detect, bool sut) {
     if (r.verdict == Verdict::skipped) return;
     const CellResult& c = r.result;
     if (!c.error.empty()) {
@@ -105,13 +116,16 @@ void judge_cell_verdict(CellRecord& r, const Acceptance& a, bool row_meets_p_det
         r.verdict = Verdict::failure, r.message = false_alarm_text(c.false_alarms, a.false_alarms);
     } else if (!c.detected_within(a.max_ttd_s) && !row_meets_p_detect) {
         r.verdict = Verdict::failure;
-        r.message = c.detected_s ? "late: detected " + number_text(std::round(*c.ttd_s() * 100) / 100) +
-                                       " s after the injection, allowed " + number_text(a.max_ttd_s) + " s"
-                                 : "missed: not detected (allowed " + number_text(a.max_ttd_s) + " s)";
+        const std::string allowed = "allowed " + number_text(a.max_ttd_s) + " s";
+        r.message = c.detected_s ? std::string(sut ? "late: the SUT reacted " : "late: detected ") +
+                                       number_text(std::round(*c.ttd_s() * 100) / 100) +
+                                       " s after the injection, " + allowed
+                                 : std::string(sut ? "missed: the SUT did not react (" : "missed: not detected (") +
+                                       allowed + ")";
     }
 }
 
-RowResult aggregate(const RowSpec& spec, std::vector<CellRecord*> cells) {
+RowResult aggregate(const RowSpec& spec, std::vector<CellRecord*> cells, bool sut) {
     RowResult row;
     row.spec = &spec;
     row.cells = cells.size();
@@ -131,7 +145,7 @@ RowResult aggregate(const RowSpec& spec, std::vector<CellRecord*> cells) {
     row.p_false_alarm =
         row.run ? static_cast<double>(row.with_false_alarms) / static_cast<double>(row.run) : 0;
     const bool meets = row.run > 0 && row.p_detect + 1e-9 >= spec.acceptance.p_detect;
-    for (CellRecord* c : cells) judge_cell_verdict(*c, spec.acceptance, meets);
+    for (CellRecord* c : cells) judge_cell_verdict(*c, spec.acceptance, meets, sut);
     row.passed = meets && row.run == row.cells;
     for (const CellRecord* c : cells) row.passed &= c->verdict == Verdict::pass;
     char text[160];
@@ -256,7 +270,7 @@ CampaignResult run_campaign(const CampaignConfig& c, const RunControl& control) 
         std::vector<CellRecord*> cells;
         for (auto& cell : out.cells)
             if (cell.row == r) cells.push_back(&cell);
-        RowResult row = aggregate(c.rows[r], cells);
+        RowResult row = aggregate(c.rows[r], cells, c.sut.has_value());
         row.suite = cells.front()->suite;
         row.classname = cells.front()->classname;
         const auto m = magnitude_label(c.rows[r], c.rows[r].magnitude);

@@ -22,6 +22,7 @@ struct CellResult {
     double end_s = 0;
     double wall_s = 0;
     std::uint64_t samples = 0, model_steps = 0;
+    bool interrupted = false;  // Ctrl-C stopped a live (SUT) cell while it ran: not judged, not journaled
 
     std::optional<double> ttd_s() const {
         return detected_s ? std::optional<double>(*detected_s - inject_s) : std::nullopt;

@@ -115,6 +115,12 @@ int run(int argc, char** argv) {
         log << nlohmann::json{{"id", r.id}, {"result", campaign::cell_result_json(r.result)}}.dump() << '\n';
         log.flush();
     };
+    if (c.sut) {
+        const auto& p = c.bench.parameters[c.sut->parameter];
+        std::cerr << "the system under test judges: '" << c.sut->condition.text << "' on " << p.name << " (bus "
+                  << p.source->bus << "); cells run live in real time, one at a time"
+                  << (a.jobs > 1 ? " (-j " + std::to_string(a.jobs) + " ignored)" : "") << "\n";
+    }
     Progress progress(!a.no_progress && ::isatty(STDERR_FILENO));
     control.on_progress = [&progress](std::size_t done, std::size_t total) { progress(done, total); };
     std::signal(SIGINT, on_interrupt);

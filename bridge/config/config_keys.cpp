@@ -396,6 +396,11 @@ constexpr KeyDoc kSearch[] = {
     {"p_detect", "number", "[acceptance] p_detect", "", "detection probability required"},
     {"fault", "table", "-", "", "further [[fault]] keys"},
 };
+constexpr KeyDoc kSut[] = {
+    {"parameter", "string", "required", "", "the bench [[parameter]] the SUT's output is read as (a source on a bus hilgate does not emulate)"},
+    {"condition", "string", "required", "", "when the SUT has reacted: \"ssm == failure_warning\", \"bit 12 == 1\", \"value > 0\""},
+    {"window_s", "number", "each row's for_s", "s", "how long after the injection a reaction is waited for"},
+};
 
 constexpr TableDoc kTables[] = {
     {"configuration", "(top level)", "the configuration", "the tables of a bench file", kTopLevel},
@@ -449,6 +454,7 @@ constexpr TableDoc kTables[] = {
     {"acceptance", "[acceptance]", "an acceptance table", "campaign file: when a row passes (also [matrix.acceptance])", kAcceptance},
     {"matrix", "[[matrix]]", "a [[matrix]] entry", "campaign file: a fault matrix", kMatrix},
     {"search", "[[search]]", "a [[search]] entry", "campaign file: the smallest detectable magnitude", kSearch},
+    {"sut", "[sut]", "[sut]", "campaign file: the system under test judges, live in real time", kSut},
 };
 // clang-format on
 

@@ -65,6 +65,12 @@ public:
     const ReadbackCounters& readback() const { return readback_counters_; }
     const A429Counters& counters() const { return counters_; }
     const a429::FramerCounters& framer_counters() const { return reader_framer_->counters(); }
+    // The label `parameter` is read as on this bus (null: it is not read here): its SSM table, its scaling.
+    const a429::LabelDef* input_label(std::size_t parameter) const {
+        return parameter < input_by_parameter_.size() && input_by_parameter_[parameter]
+                   ? input_by_parameter_[parameter]->def
+                   : nullptr;
+    }
 
 private:
     struct Bound {

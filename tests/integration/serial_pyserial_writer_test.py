@@ -7,6 +7,8 @@ import sys
 import tempfile
 import time
 
+from testlib import a429_cobs_frame
+
 import serial  # Debian's python3-serial (CTest runs the Python tests under /usr/bin/python3)
 
 HILGATE = os.environ["HILGATE"]
@@ -26,21 +28,9 @@ def bnr(label_octal, value, lsb_res, lsb_bit, ssm=3, sdi=0):
     return parity(rev8(int(label_octal, 8)) | sdi << 8 | raw << (lsb_bit - 1) | ssm << 29)
 
 
-def cobs(data):
-    out, block = bytearray(), bytearray()
-    for b in data:
-        if b == 0:
-            out += bytes([len(block) + 1]) + block
-            block = bytearray()
-        else:
-            block.append(b)
-    return bytes(out + bytes([len(block) + 1]) + block)
-
-
 def frame(framing, word, t_us, channel=0):
     if framing == "cobs":
-        rec = ((t_us & 0x7FFFFFFF) | channel << 31).to_bytes(4, "little") + word.to_bytes(4, "little")
-        return cobs(rec) + b"\x00"
+        return a429_cobs_frame(word, t_us, channel)
     if framing == "sync7":  # a1 = word bit 0 is the first payload bit, MSB-first per byte
         bits = int(f"{word:032b}"[::-1], 2) << 3
         out = [(bits >> (7 * (4 - i))) & 0x7F for i in range(5)]
