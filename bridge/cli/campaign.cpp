@@ -1,5 +1,6 @@
 // `hilgate campaign CAMPAIGN.toml [--out DIR] [--junit FILE.xml] [-j N] [--resume]`: a fault matrix judged
-// in-process by hilgate's own validation, with JUnit, JSON, SQLite and an HTML coverage matrix.
+// in-process by hilgate's own validation, or live by the system under test ([sut]), with JUnit, JSON, SQLite
+// and an HTML coverage matrix.
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <atomic>
@@ -146,7 +147,8 @@ int run_campaign(int argc, char** argv) {
 }
 
 std::string campaign_manual() {
-    return R"(hilgate campaign - fault matrices judged by hilgate's own validation, with CI-ready results
+    return R"(hilgate campaign - fault matrices judged by hilgate's own validation or by the system under test,
+with CI-ready results
 
 SYNOPSIS
   hilgate campaign CAMPAIGN.toml [--out DIR] [--junit FILE.xml] [-j N] [--resume] [--no-progress]
@@ -167,6 +169,22 @@ DESCRIPTION
 
   A [[search]] bisects the magnitude between from and to until the interval is within resolution: the
   smallest magnitude detected within within_s at p_detect over the seeds, with its interval.
+
+THE SYSTEM UNDER TEST AS THE JUDGE
+  With a [sut] table, each cell runs the bench live in real time (the engine of `hilgate run`, its buses
+  opened, the cell's fault injected), and its detection is the system under test reacting: the first time
+  `condition` turns true on the SUT's output after the injection. The SUT's output is a [[parameter]] with a
+  source and no model, on a bus the SUT writes (not an emulated one):
+  [sut]
+  parameter = "sut_monitor"            # e.g. source = { bus = "sut-out", label = "270", equipment = "sut" }
+  condition = "ssm == failure_warning" # or "ssm != normal", "bit 12 == 1", "value > 0" (<, <=, >=, ==, !=)
+  window_s = 10                        # how long after the injection (default: the row's for_s)
+  An SSM condition reads the word's SSM by its label's table (ARINC-429 sources only); bit N is the ARINC
+  bit number on ARINC-429 (1..32) and the raw bit from 0 elsewhere; value is in the parameter's SI unit.
+  The cell ends at the reaction or window_s after the injection. Turning true before the injection (or
+  from the first word) is a false alarm; no word from the SUT at all is a rig error. The evidence gives
+  hilgate's own detection of the same fault beside the SUT's. Cells run one at a time (-j is ignored), each
+  with its buses opened anew: a SUT on a virtual bus (pty) reopens it. Ctrl-C stops the running cell.
 
 THE CAMPAIGN FILE
   include = ["demo.toml"]            # the run configuration (its own [[fault]]s are not injected)
@@ -207,8 +225,8 @@ OUTPUTS (in --out DIR, default <campaign>-results)
   campaign.db    the same as SQLite tables rows, cells, searches
   coverage.html  fault type x target coloured by P_D, median / max time to detect, false alarms, and the
                  minimum-detectable table
-  cells.jsonl    the journal: Ctrl-C stops after the running cells, writes everything done so far, and
-                 `--resume` judges only the cells the journal does not hold
+  cells.jsonl    the journal: Ctrl-C stops after the running cells (a live SUT cell at once, unjournaled),
+                 writes everything done so far, and `--resume` judges only the cells the journal does not hold
 
 EXIT STATUS
   0 every row and search passed, 1 a row failed, a search found nothing or the run was interrupted,

@@ -139,7 +139,7 @@ constexpr KeyDoc kBusA429[] = {
     {"framing", "string", "\"cobs\"", "", "the converter's framing: cobs, sync7, ascii, raw-le, raw-be"},
     {"label_order", "string", "\"wire\"", "", "wire (integer bit 0 is ARINC bit 1) or readable (low byte reads as the label)"},
     {"byte_order", "string", "\"little\"", "", "byte order of words in the framing: little or big"},
-    {"labels", "string", "built in", "", "a label database file (your LRU's ICD), same format as drivers/arinc429/labels.toml"},
+    {"labels", "string", "built in", "", "a label database file (your LRU's ICD; relative to the file it is written in), same format as drivers/arinc429/labels.toml"},
     {"reopen_max_ms", "integer", "5000", "ms", "port only: an unplugged port is reopened with backoff from 100 ms doubling up to this, 10..600000"},
 };
 

@@ -68,6 +68,19 @@ void merge(toml::table& into, toml::table&& from) {
     }
 }
 
+// A file's paths are relative to that file: made whole as it is read, so a document merged from includes,
+// copied (a campaign's cells) or stored (a record) still finds them. Bus label databases and DBCs, the CSV flight.
+void anchor_paths(toml::table& doc, const std::filesystem::path& base) {
+    const auto anchor = [&](toml::table& t, std::string_view key) {
+        if (auto* v = t.get_as<std::string>(key); v && !v->get().empty() && std::filesystem::path(v->get()).is_relative())
+            *v = (base / v->get()).string();
+    };
+    if (auto* buses = doc.get_as<toml::array>("bus"))
+        for (auto& b : *buses)
+            if (auto* t = b.as_table()) anchor(*t, "labels"), anchor(*t, "dbc");
+    if (auto* truth = doc.get_as<toml::table>("truth")) anchor(*truth, "file");
+}
+
 toml::table load(const std::string& path, int depth) {
     if (depth > 8) throw ConfigError(path, 1, "includes nested more than 8 deep (a cycle?)");
     toml::table doc;
@@ -78,6 +91,7 @@ toml::table load(const std::string& path, int depth) {
         throw ConfigError(path, static_cast<int>(e.source().begin.line),
                           missing ? "cannot open the file" : std::string(e.description()));
     }
+    anchor_paths(doc, std::filesystem::path(path).parent_path());
     toml::node_view includes = doc["include"];
     if (!includes) return doc;
     const toml::array* list = includes.as_array();

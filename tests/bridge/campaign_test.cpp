@@ -16,9 +16,9 @@ namespace {
 
 struct Files {
     record::test::TempDir dir;
-    std::string campaign(const std::string& body) {
+    std::string campaign(const std::string& body, const std::string& bench_extra = "") {
         std::ostringstream bench;
-        bench << record::test::two_parameter_config(dir.path, "duration_s = 40\nspeed = 20\n").document;
+        bench << record::test::two_parameter_config(dir.path, "duration_s = 40\nspeed = 20\n", bench_extra).document;
         dir.write("bench.toml", bench.str());
         return dir.write("campaign.toml", "include = [\"bench.toml\"]\n" + body);
     }
@@ -78,6 +78,74 @@ TEST_CASE("a campaign file expands into rows and seeds; its errors are at the ma
         "[campaign]\n[[search]]\ntarget = \"baro.altitude_m\"\ntype = \"bias\"\n"
         "from = 5\nto = 1\nresolution = 0.1\nstart_s = 5\n");
     CHECK(error_of(search) == search + ":3: a search needs from < to");
+}
+
+TEST_CASE("a SUT condition: the SSM's meaning, a raw bit or the value against a number; each mistake said") {
+    using campaign::SutCondition;
+    const auto value = campaign::parse_sut_condition(" value <= -2.5 ");
+    REQUIRE(value);
+    CHECK(value->kind == SutCondition::Kind::value);
+    CHECK(value->op == SutCondition::Op::le);  // not read as '<'
+    CHECK(value->text == "value <= -2.5");
+    CHECK(campaign::holds(*value, {-2.5, 0, std::nullopt}, 0));
+    CHECK_FALSE(campaign::holds(*value, {-2.4, 0, std::nullopt}, 0));
+
+    const auto bit = campaign::parse_sut_condition("bit 12 == 1");
+    REQUIRE(bit);
+    CHECK(bit->bit == 12);
+    CHECK(campaign::holds(*bit, {0, 1u << 11, std::nullopt}, 11));  // ARINC bit 12 is raw bit 11
+    CHECK_FALSE(campaign::holds(*bit, {0, 1u << 12, std::nullopt}, 11));
+
+    const auto ssm = campaign::parse_sut_condition("ssm != normal");
+    REQUIRE(ssm);
+    CHECK(campaign::holds(*ssm, {0, 0, a429::SsmMeaning::failure_warning}, 0));
+    CHECK_FALSE(campaign::holds(*ssm, {0, 0, a429::SsmMeaning::normal}, 0));
+    CHECK_FALSE(campaign::holds(*ssm, {0, 0, std::nullopt}, 0));  // no SSM known: no reaction
+    CHECK(campaign::parse_sut_condition("ssm == ncd")->ssm == a429::SsmMeaning::no_computed_data);
+
+    CHECK(campaign::parse_sut_condition("ssm > normal").error() == "an SSM is compared with == or !=");
+    CHECK(campaign::parse_sut_condition("ssm == sideways").error().starts_with("'sideways' is no SSM meaning"));
+    CHECK(campaign::parse_sut_condition("bit 3 == 2").error() == "a bit is == 0, == 1, != 0 or != 1");
+    CHECK(campaign::parse_sut_condition("bit 40 == 1").error() == "'bit 40': bit N, N a bit number 0..32");
+    CHECK(campaign::parse_sut_condition("value > x").error() == "'x' is no number");
+    CHECK(campaign::parse_sut_condition("temperature > 3").error().starts_with("'temperature': a condition is"));
+    CHECK(campaign::parse_sut_condition("value").error().starts_with("a condition is"));
+}
+
+TEST_CASE("[sut] names a parameter read from a bus the SUT writes; its errors are at its keys") {
+    Files f;
+    const std::string sut_bus = "\n[[bus]]\nname = \"sut-out\"\nkind = \"a429\"\npty = \"" + f.dir.path +
+                                "/sut-out\"\nlabels = \"icd/sut.toml\"\n\n[[parameter]]\nname = \"sut_flag\"\n"
+                                "source = { bus = \"sut-out\", label = \"203\", equipment = \"adc\" }\n";
+    const std::string matrix =
+        "[[matrix]]\ntarget = \"baro.altitude_m\"\ntype = \"bias\"\nmagnitudes = [1.0]\nstart_s = 5\n";
+    const auto ok = f.campaign("[campaign]\n[sut]\nparameter = \"sut_flag\"\ncondition = \"ssm == ncd\"\n"
+                               "window_s = 4\n" + matrix, sut_bus);
+    const auto c = campaign::load_campaign(ok);
+    REQUIRE(c.sut);
+    CHECK(c.bench.parameters[c.sut->parameter].name == "sut_flag");
+    CHECK(c.sut->condition.ssm == a429::SsmMeaning::no_computed_data);
+    CHECK(c.sut->window_s == 4);
+    CHECK_FALSE(campaign::load_campaign(f.campaign("[campaign]\n" + matrix, sut_bus)).sut);
+    // The label file is relative to the bench file, also in a cell's configuration (a copy of the document).
+    CHECK(config::find_bus(c.bench, "sut-out")->labels_file == f.dir.path + "/icd/sut.toml");
+    CHECK(config::find_bus(campaign::cell_config(c, c.rows[0], 1.0, 1), "sut-out")->labels_file ==
+          f.dir.path + "/icd/sut.toml");
+
+    const auto sut = [&](const std::string& keys) {
+        return f.campaign("[campaign]\n[sut]\n" + keys + "\n" + matrix, sut_bus);
+    };
+    const auto emulated = sut("parameter = \"pressure_altitude\"\ncondition = \"value > 0\"");
+    CHECK(error_of(emulated) == emulated + ":4: 'pressure_altitude' comes from bus 'adc-429', which hilgate "
+                                           "emulates: the SUT's output comes from a bus it writes");
+    const auto unknown = sut("parameter = \"nose_wheel\"\ncondition = \"value > 0\"");
+    CHECK(error_of(unknown) == unknown + ":4: no [[parameter]] 'nose_wheel' in the bench");
+    const auto bit0 = sut("parameter = \"sut_flag\"\ncondition = \"bit 0 == 1\"");
+    CHECK(error_of(bit0) == bit0 + ":5: ARINC-429 bits are numbered 1..32");
+    const auto bad = sut("parameter = \"sut_flag\"\ncondition = \"ssm < normal\"");
+    CHECK(error_of(bad) == bad + ":5: an SSM is compared with == or !=");
+    const auto no_condition = sut("parameter = \"sut_flag\"");
+    CHECK(error_of(no_condition).starts_with(no_condition + ":3: [sut] needs 'condition'"));
 }
 
 TEST_CASE("an in-process cell detects what a live engine run of the same fault detects, within two ticks") {
