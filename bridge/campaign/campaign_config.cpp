@@ -175,6 +175,24 @@ SutSpec parse_sut(const CampaignConfig& c, const toml::table& t) {
     SutSpec s;
     s.file = config::source_file(t);
     s.line = config::source_line(t);
+    const auto text = config::require<std::string>(t, "condition", what);
+    auto condition = parse_sut_condition(text);
+    if (!condition) fail_at(*t.get("condition"), condition.error());
+    s.condition = std::move(*condition);
+    if (auto w = get<double>(t, "window_s")) {
+        if (*w <= 0) fail_at(*t.get("window_s"), "window_s is > 0");
+        s.window_s = *w;
+    }
+    if (t.contains("topic") == t.contains("parameter"))
+        fail_at(t, "[sut] names one of parameter (a bench parameter the SUT's bus feeds) or topic (MQTT)");
+    if (auto topic = get<std::string>(t, "topic")) {
+        if (topic->empty()) fail_at(*t.get("topic"), "topic is an MQTT topic");
+        if (!c.bench.mqtt) fail_at(*t.get("topic"), "a SUT topic is read from the bench's broker: it needs [mqtt]");
+        if (s.condition.kind != SutCondition::Kind::value)
+            fail_at(*t.get("condition"), "an MQTT message has a value only: \"value > 0\", ...");
+        s.topic = *topic;
+        return s;
+    }
     const auto name = config::require<std::string>(t, "parameter", what);
     const auto& params = c.bench.parameters;
     std::size_t i = 0;
@@ -188,20 +206,12 @@ SutSpec parse_sut(const CampaignConfig& c, const toml::table& t) {
         fail_at(*t.get("parameter"), "'" + name + "' comes from bus '" + bus->name +
                                          "', which hilgate emulates: the SUT's output comes from a bus it writes");
     s.parameter = i;
-    const auto text = config::require<std::string>(t, "condition", what);
-    auto condition = parse_sut_condition(text);
-    if (!condition) fail_at(*t.get("condition"), condition.error());
-    s.condition = std::move(*condition);
     const bool a429 = bus && bus->kind == config::BusKind::a429;
     if (s.condition.kind == SutCondition::Kind::ssm && !a429)
         fail_at(*t.get("condition"), "an SSM condition needs an ARINC-429 source; '" + name + "' comes from '" +
                                          p.source->bus + "'");
     if (s.condition.kind == SutCondition::Kind::bit && (a429 ? s.condition.bit < 1 : s.condition.bit > 31))
         fail_at(*t.get("condition"), a429 ? "ARINC-429 bits are numbered 1..32" : "raw bits are numbered 0..31");
-    if (auto w = get<double>(t, "window_s")) {
-        if (*w <= 0) fail_at(*t.get("window_s"), "window_s is > 0");
-        s.window_s = *w;
-    }
     return s;
 }
 

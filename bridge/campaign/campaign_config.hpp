@@ -50,10 +50,12 @@ struct SearchSpec {
 };
 
 // [sut]: the cells run live in real time, and a cell's detection is the system under test reacting: the first
-// time `condition` turns true on `parameter` (a bench parameter read from a bus the SUT writes) after the
-// injection, within `window_s`. Turning true before the injection is a false alarm.
+// time `condition` turns true on its output after the injection, within `window_s`. Turning true before the
+// injection is a false alarm. Its output is a bench parameter read from a bus the SUT writes, or an MQTT topic
+// on the bench's broker (a number, or JSON with a number "value").
 struct SutSpec {
-    std::size_t parameter = 0;  // into bench.parameters
+    std::size_t parameter = 0;  // into bench.parameters (without a topic)
+    std::string topic;          // set: the SUT's output is this MQTT topic (a filter)
     SutCondition condition;
     std::optional<double> window_s;  // unset: each row's for_s
     std::string file;

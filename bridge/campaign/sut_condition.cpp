@@ -1,6 +1,7 @@
 #include "bridge/campaign/sut_condition.hpp"
 
 #include <array>
+#include <nlohmann/json.hpp>
 #include <utility>
 
 #include "drivers/number_text.hpp"
@@ -72,6 +73,14 @@ tl::expected<SutCondition, std::string> parse_sut_condition(std::string_view tex
         return c;
     }
     return tl::unexpected("'" + std::string(lhs) + "': a condition is " + kForms);
+}
+
+std::optional<double> sut_message_value(std::string_view payload) {
+    if (auto v = text::number(payload)) return v;
+    const auto j = nlohmann::json::parse(payload, nullptr, false);
+    if (j.is_boolean()) return j.get<bool>() ? 1.0 : 0.0;
+    if (j.is_object() && j.contains("value") && j["value"].is_number()) return j["value"].get<double>();
+    return std::nullopt;
 }
 
 bool holds(const SutCondition& c, const SutSample& s, int raw_bit) {

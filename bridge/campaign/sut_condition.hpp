@@ -34,6 +34,10 @@ struct SutSample {
     std::optional<a429::SsmMeaning> ssm;
 };
 
+// The value of an MQTT message from the SUT: a number, true / false (1 / 0), or a JSON object with a numeric
+// "value" (hilgate's own payloads); nullopt for anything else.
+std::optional<double> sut_message_value(std::string_view payload);
+
 // `raw_bit`: the raw bit the condition's bit is (ARINC bit N is raw bit N - 1); unused by other kinds.
 bool holds(const SutCondition& c, const SutSample& s, int raw_bit);
 

@@ -118,8 +118,10 @@ int run(int argc, char** argv) {
     };
     if (c.sut) {
         const auto& p = c.bench.parameters[c.sut->parameter];
-        std::cerr << "the system under test judges: '" << c.sut->condition.text << "' on " << p.name << " (bus "
-                  << p.source->bus << "); cells run live in real time, one at a time"
+        const std::string on = c.sut->topic.empty() ? p.name + " (bus " + p.source->bus + ")"
+                                                    : "MQTT topic " + c.sut->topic;
+        std::cerr << "the system under test judges: '" << c.sut->condition.text << "' on " << on
+                  << "; cells run live in real time, one at a time"
                   << (a.jobs > 1 ? " (-j " + std::to_string(a.jobs) + " ignored)" : "") << "\n";
     }
     Progress progress(!a.no_progress && ::isatty(STDERR_FILENO));
@@ -174,15 +176,18 @@ THE SYSTEM UNDER TEST AS THE JUDGE
   With a [sut] table, each cell runs the bench live in real time (the engine of `hilgate run`, its buses
   opened, the cell's fault injected), and its detection is the system under test reacting: the first time
   `condition` turns true on the SUT's output after the injection. The SUT's output is a [[parameter]] with a
-  source and no model, on a bus the SUT writes (not an emulated one):
+  source and no model, on a bus the SUT writes (not an emulated one), or an MQTT topic on the bench's
+  broker ([mqtt]; the cell publishes the bench there as `hilgate run` does):
   [sut]
   parameter = "sut_monitor"            # e.g. source = { bus = "sut-out", label = "270", equipment = "sut" }
+  # topic = "sut/alarm"                # or: its messages, a number, true/false or JSON {"value": ...}
   condition = "ssm == failure_warning" # or "ssm != normal", "bit 12 == 1", "value > 0" (<, <=, >=, ==, !=)
   window_s = 10                        # how long after the injection (default: the row's for_s)
   An SSM condition reads the word's SSM by its label's table (ARINC-429 sources only); bit N is the ARINC
   bit number on ARINC-429 (1..32) and the raw bit from 0 elsewhere; value is in the parameter's SI unit.
   The cell ends at the reaction or window_s after the injection. Turning true before the injection (or
-  from the first word) is a false alarm; no word from the SUT at all is a rig error. The evidence gives
+  from the first word) is a false alarm; no word from the SUT's bus at all, or a broker not reached, is a
+  rig error. The evidence gives
   hilgate's own detection of the same fault beside the SUT's. Cells run one at a time (-j is ignored), each
   with its buses opened anew: a SUT on a virtual bus (pty) reopens it. Ctrl-C stops the running cell.
 

@@ -397,7 +397,8 @@ constexpr KeyDoc kSearch[] = {
     {"fault", "table", "-", "", "further [[fault]] keys"},
 };
 constexpr KeyDoc kSut[] = {
-    {"parameter", "string", "required", "", "the bench [[parameter]] the SUT's output is read as (a source on a bus hilgate does not emulate)"},
+    {"parameter", "string", "one of parameter, topic", "", "the bench [[parameter]] the SUT's output is read as (a source on a bus hilgate does not emulate)"},
+    {"topic", "string", "-", "", "or an MQTT topic (filter) on the bench's [mqtt] broker: a number, true/false or JSON {\"value\": ...}"},
     {"condition", "string", "required", "", "when the SUT has reacted: \"ssm == failure_warning\", \"bit 12 == 1\", \"value > 0\""},
     {"window_s", "number", "each row's for_s", "s", "how long after the injection a reaction is waited for"},
 };

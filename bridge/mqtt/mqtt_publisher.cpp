@@ -39,13 +39,14 @@ std::string openssl_reason(const std::string& line) {
 }  // namespace
 
 MqttPublisher::MqttPublisher(const config::BridgeConfig& bridge, CommandHandler handler,
-                             std::function<void()> notify, Log log)
+                             std::function<void()> notify, Log log, Subscription also)
     : config_(*bridge.mqtt),
       topics_{bridge.mqtt->topic_prefix + "/" + bridge.mqtt->bench},
       handler_(std::move(handler)),
       notify_(std::move(notify)),
       log_(log ? std::move(log)
                : Log([](const std::string& line) { std::cerr << "hilgate: " << line << std::endl; })),
+      also_(std::move(also)),
       connection_log_(bridge.mqtt->host + ":" + std::to_string(bridge.mqtt->port)),
       gate_(bridge.parameters.size(), bridge.mqtt->rate_hz),
       samples_(kSampleRing),
@@ -269,6 +270,7 @@ void MqttPublisher::on_connect_cb(mosquitto* m, void* self, int rc) {
     p->connected_.store(true, std::memory_order_release);
     p->connects_.fetch_add(1);
     if (p->config_.commands) mosquitto_subscribe(m, nullptr, p->topics_.commands().c_str(), 1);
+    if (!p->also_.topic.empty()) mosquitto_subscribe(m, nullptr, p->also_.topic.c_str(), 1);
     p->republish_.store(true);  // retained status and health again: the broker may have lost them
     p->wake_.notify_one();
 }
@@ -289,6 +291,11 @@ void MqttPublisher::on_message_cb(mosquitto*, void* self, const mosquitto_messag
     auto* p = static_cast<MqttPublisher*>(self);
     const std::string_view payload(static_cast<const char*>(m->payload),
                                    static_cast<std::size_t>(m->payloadlen));
+    bool also = false;
+    if (!p->also_.topic.empty() && mosquitto_topic_matches_sub(p->also_.topic.c_str(), m->topic, &also) == 0 && also) {
+        p->also_.on_message(payload);
+        return;
+    }
     auto request = command_request(p->topics_, m->topic, payload);
     if (!request) return;
     {

@@ -49,8 +49,14 @@ class MqttPublisher final : public engine::RunObserver {
     // `notify` is called on libmosquitto's thread when commands wait: the owner arranges run_commands() on
     // the engine thread (Engine::post), so a command runs at once even on a bench that receives no samples.
     using Log = std::function<void(const std::string& line)>;
+    // A topic (a filter) read besides the commands, subscribed on every connect: each message's payload goes
+    // to on_message on libmosquitto's thread (a campaign's system under test saying it reacted).
+    struct Subscription {
+        std::string topic;
+        std::function<void(std::string_view payload)> on_message;
+    };
     MqttPublisher(const config::BridgeConfig& bridge, CommandHandler handler, std::function<void()> notify,
-                  Log log = {});
+                  Log log = {}, Subscription also = {});
     ~MqttPublisher() override;  // publishes "offline", flushes, disconnects
     MqttPublisher(const MqttPublisher&) = delete;
     MqttPublisher& operator=(const MqttPublisher&) = delete;
@@ -86,6 +92,7 @@ class MqttPublisher final : public engine::RunObserver {
     CommandHandler handler_;
     std::function<void()> notify_;
     Log log_;
+    Subscription also_;
     ConnectionLog connection_log_;  // network thread only
     int connack_ = 0;               // network thread: the refusal code of the last CONNACK
     bool up_ = false;               // network thread: the broker accepted this connection

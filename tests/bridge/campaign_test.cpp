@@ -110,6 +110,13 @@ TEST_CASE("a SUT condition: the SSM's meaning, a raw bit or the value against a 
     CHECK(campaign::parse_sut_condition("value > x").error() == "'x' is no number");
     CHECK(campaign::parse_sut_condition("temperature > 3").error().starts_with("'temperature': a condition is"));
     CHECK(campaign::parse_sut_condition("value").error().starts_with("a condition is"));
+
+    CHECK(campaign::sut_message_value(" 2.5\n") == 2.5);
+    CHECK(campaign::sut_message_value("true") == 1.0);
+    CHECK(campaign::sut_message_value(R"({"value": -3, "unit": "m"})") == -3.0);
+    CHECK_FALSE(campaign::sut_message_value("alarm"));
+    CHECK_FALSE(campaign::sut_message_value(R"({"value": "high"})"));
+    CHECK_FALSE(campaign::sut_message_value(""));
 }
 
 TEST_CASE("[sut] names a parameter read from a bus the SUT writes; its errors are at its keys") {
@@ -144,6 +151,11 @@ TEST_CASE("[sut] names a parameter read from a bus the SUT writes; its errors ar
     CHECK(error_of(bit0) == bit0 + ":5: ARINC-429 bits are numbered 1..32");
     const auto bad = sut("parameter = \"sut_flag\"\ncondition = \"ssm < normal\"");
     CHECK(error_of(bad) == bad + ":5: an SSM is compared with == or !=");
+    const auto both = sut("parameter = \"sut_flag\"\ntopic = \"sut/alarm\"\ncondition = \"value > 0\"");
+    CHECK(error_of(both) == both + ":3: [sut] names one of parameter (a bench parameter the SUT's bus feeds) or "
+                                   "topic (MQTT)");
+    const auto no_broker = sut("topic = \"sut/alarm\"\ncondition = \"value > 0\"");
+    CHECK(error_of(no_broker) == no_broker + ":4: a SUT topic is read from the bench's broker: it needs [mqtt]");
     const auto no_condition = sut("parameter = \"sut_flag\"");
     CHECK(error_of(no_condition).starts_with(no_condition + ":3: [sut] needs 'condition'"));
 }
