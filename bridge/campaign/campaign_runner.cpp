@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <semaphore>
 #include <thread>
 
 #include "bridge/campaign/sut_judge.hpp"
@@ -19,22 +20,26 @@ struct Job {
     double duration_s = 0;
 };
 
+// Judges cells; run() may be called from several threads at once (the matrix and each search), and at most
+// control.jobs cells are judged at any time (one with a SUT: it judges live, on its one set of buses).
 class Executor {
   public:
     Executor(const CampaignConfig& c, const RunControl& control, std::size_t total)
-        : c_(c), control_(control), total_(total) {}
+        : c_(c), control_(control), total_(total), slots_(c.sut ? 1 : std::max(1u, control.jobs)) {}
 
     bool stopped() const { return interrupted_ || (control_.stop && control_.stop->load()); }
 
-    // Judges every job on up to control.jobs threads (one: a SUT judges live, on its one set of buses); a job
-    // left when the stop flag is set is skipped.
+    // Judges every job, each in a free slot; a job left when the stop flag is set is skipped.
     void run(std::vector<Job>& jobs) {
         std::atomic<std::size_t> next{0};
         const auto work = [&] {
-            for (std::size_t i; (i = next++) < jobs.size();) judge(jobs[i]);
+            for (std::size_t i; (i = next++) < jobs.size();) {
+                slots_.acquire();
+                judge(jobs[i]);
+                slots_.release();
+            }
         };
-        const unsigned n =
-            c_.sut ? 1u : std::max(1u, std::min<unsigned>(control_.jobs, static_cast<unsigned>(jobs.size())));
+        const unsigned n = c_.sut ? 1u : std::max(1u, std::min<unsigned>(control_.jobs, static_cast<unsigned>(jobs.size())));
         std::vector<std::thread> threads;
         for (unsigned t = 1; t < n; ++t) threads.emplace_back(work);
         work();
@@ -76,6 +81,7 @@ class Executor {
     std::size_t total_, done_ = 0;
     std::mutex mutex_;
     std::atomic<bool> interrupted_{false};
+    std::counting_semaphore<1024> slots_;
 };
 
 Job make_job(const CampaignConfig& c, const RowSpec& row, double magnitude, std::uint64_t seed,
@@ -263,7 +269,17 @@ CampaignResult run_campaign(const CampaignConfig& c, const RunControl& control) 
     std::vector<Job> jobs;
     for (const auto& row : c.rows)
         for (auto seed : c.seeds) jobs.push_back(make_job(c, row, row.magnitude, seed, ""));
+    // The searches bisect beside the matrix, so their sequential probes fill the slots the matrix leaves (a
+    // SUT's cells run on this thread: it is the one that takes Ctrl-C while a live engine runs).
+    std::vector<SearchResult> found(c.searches.size());
+    std::vector<std::thread> searchers;
+    if (!c.sut)
+        for (std::size_t i = 0; i < c.searches.size(); ++i)
+            searchers.emplace_back([&, i] { found[i] = search(c, c.searches[i], ex); });
     ex.run(jobs);
+    for (auto& t : searchers) t.join();
+    if (c.sut)
+        for (std::size_t i = 0; i < c.searches.size(); ++i) found[i] = search(c, c.searches[i], ex);
     for (std::size_t i = 0; i < jobs.size(); ++i) jobs[i].record.row = i / c.seeds.size();
     for (auto& j : jobs) out.cells.push_back(std::move(j.record));
     for (std::size_t r = 0; r < c.rows.size(); ++r) {
@@ -277,7 +293,7 @@ CampaignResult run_campaign(const CampaignConfig& c, const RunControl& control) 
         row.label = (m.empty() ? "" : m + " ") + "start=" + number_text(c.rows[r].start_s);
         out.rows.push_back(std::move(row));
     }
-    for (const auto& s : c.searches) out.searches.push_back(search(c, s, ex));
+    out.searches = std::move(found);
     out.interrupted = ex.stopped();
     out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
