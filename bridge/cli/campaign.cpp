@@ -161,7 +161,8 @@ DESCRIPTION
   the emulated sensors as their buses deliver them (the engine's transmit schedule, the label's BNR/BCD
   resolution and SSM, CANaerospace types, Modbus poll periods) and the same Channel / References
   validation as `hilgate run` and `hilgate replay`, in-process and as fast as possible: no ptys, no
-  sockets. Every parameter of the bench must come from an emulated bus. Cells run on N worker threads.
+  sockets. Every parameter of the bench must come from an emulated bus. Cells run on N worker threads (-j;
+  the searches bisect beside the matrix in the same N slots).
 
   A row (one fault at one magnitude and start time, over the seeds) passes when its probability of
   detection within max_ttd_s reaches p_detect and no cell has more false alarms than allowed. A cell fails
@@ -187,9 +188,9 @@ THE SYSTEM UNDER TEST AS THE JUDGE
   bit number on ARINC-429 (1..32) and the raw bit from 0 elsewhere; value is in the parameter's SI unit.
   The cell ends at the reaction or window_s after the injection. Turning true before the injection (or
   from the first word) is a false alarm; no word from the SUT's bus at all, or a broker not reached, is a
-  rig error. The evidence gives
-  hilgate's own detection of the same fault beside the SUT's. Cells run one at a time (-j is ignored), each
-  with its buses opened anew: a SUT on a virtual bus (pty) reopens it. Ctrl-C stops the running cell.
+  rig error. The evidence gives hilgate's own detection of the same fault beside the SUT's. Cells run one
+  at a time (-j is ignored), each with its buses opened anew: a SUT on a virtual bus (pty) reopens it.
+  Ctrl-C stops the running cell. examples/campaign-sut.toml on examples/sut-bench.toml is a whole one.
 
 THE CAMPAIGN FILE
   include = ["demo.toml"]            # the run configuration (its own [[fault]]s are not injected)
