@@ -168,7 +168,7 @@ void parse_head(CampaignConfig& c, const toml::table& head) {
     if (c.duration_s <= 0) fail_at(head, "the campaign needs a duration: duration_s here or in the bench");
 }
 
-// [sut]: the SUT's output is a bench parameter read from a bus hilgate does not play itself.
+// [sut]: the SUT's output is a bench parameter read from a bus hilgate does not play itself, or an MQTT topic.
 SutSpec parse_sut(const CampaignConfig& c, const toml::table& t) {
     constexpr std::string_view what = "[sut]";
     config::check_table_keys(t, {"sut"}, what);

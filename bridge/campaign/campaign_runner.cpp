@@ -25,7 +25,7 @@ struct Job {
 class Executor {
   public:
     Executor(const CampaignConfig& c, const RunControl& control, std::size_t total)
-        : c_(c), control_(control), total_(total), slots_(c.sut ? 1 : std::max(1u, control.jobs)) {}
+        : c_(c), control_(control), total_(total), slots_(c.sut ? 1 : std::clamp(control.jobs, 1u, kMaxJobs)) {}
 
     bool stopped() const { return interrupted_ || (control_.stop && control_.stop->load()); }
 
@@ -39,7 +39,8 @@ class Executor {
                 slots_.release();
             }
         };
-        const unsigned n = c_.sut ? 1u : std::max(1u, std::min<unsigned>(control_.jobs, static_cast<unsigned>(jobs.size())));
+        const unsigned n =
+            c_.sut ? 1u : std::clamp(static_cast<unsigned>(jobs.size()), 1u, std::clamp(control_.jobs, 1u, kMaxJobs));
         std::vector<std::thread> threads;
         for (unsigned t = 1; t < n; ++t) threads.emplace_back(work);
         work();
@@ -81,7 +82,8 @@ class Executor {
     std::size_t total_, done_ = 0;
     std::mutex mutex_;
     std::atomic<bool> interrupted_{false};
-    std::counting_semaphore<1024> slots_;
+    static constexpr unsigned kMaxJobs = 1024;
+    std::counting_semaphore<kMaxJobs> slots_;
 };
 
 Job make_job(const CampaignConfig& c, const RowSpec& row, double magnitude, std::uint64_t seed,

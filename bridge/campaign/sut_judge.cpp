@@ -128,9 +128,9 @@ CellResult judge_sut_cell(const CampaignConfig& c, const RowSpec& row, double ma
         e.add_observer(&watch);
         // The bench publishes to its broker as `hilgate run` does (a SUT may read it there), takes no commands,
         // and reads the SUT's topic; what the connection went through is evidence, not noise on the terminal.
-        std::unique_ptr<mqtt::MqttPublisher> broker;
-        std::mutex log_mutex;
+        std::mutex log_mutex;  // before the publisher: its threads may log until it is destroyed
         std::string broker_log;
+        std::unique_ptr<mqtt::MqttPublisher> broker;
         if (config.mqtt) {
             config.mqtt->commands = false;
             mqtt::MqttPublisher::Subscription also;
@@ -159,13 +159,13 @@ CellResult judge_sut_cell(const CampaignConfig& c, const RowSpec& row, double ma
         r.end_s = e.now_s();
         r.samples = watch.samples();
         r.model_steps = e.model_steps();
-        if (r.interrupted) return r;  // not judged
-        if (!sut.topic.empty() && broker->counters().connects == 0) {
+        const bool judged = !r.interrupted;  // a cell Ctrl-C stopped has no verdict, rig problems included
+        if (judged && !sut.topic.empty() && broker->counters().connects == 0) {
             const std::lock_guard lock(log_mutex);
             r.error = "the bench's broker " + config.mqtt->host + ":" + std::to_string(config.mqtt->port) +
                       " was not reached in " + seconds_text(r.end_s) + " s" +
                       (broker_log.empty() ? "" : " (" + broker_log + ")");
-        } else if (sut.topic.empty() && !watch.samples()) {
+        } else if (judged && sut.topic.empty() && !watch.samples()) {
             r.error = "the SUT said nothing: no sample of '" + watch.parameter_name() + "' from bus '" +
                       config.parameters[sut.parameter].source->bus + "' in " + seconds_text(r.end_s) + " s";
         }
