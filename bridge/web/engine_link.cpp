@@ -61,8 +61,10 @@ std::unique_ptr<WebConsole> start_console(engine::Engine& e, const config::Bridg
             return std::nullopt;
         }
     };
+    std::vector<std::string> models;
+    for (const auto& p : config.parameters) models.push_back(p.model);
     auto console = std::make_unique<WebConsole>(web, address, *token, console_config_json(config, web),
-                                                config.parameters.size(), std::move(links));
+                                                std::move(models), std::move(links));
     WebConsole* c = console.get();
     // Set after construction: the console outlives none of the engine's posted work (it is destroyed first,
     // on the engine's thread, after the loop stopped running posted work).

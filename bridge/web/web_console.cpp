@@ -76,7 +76,7 @@ struct WebConsole::Client {
 };
 
 WebConsole::WebConsole(const config::WebConfig& web, ListenAddress address, std::string token,
-                       std::string config_json, std::size_t parameters, ConsoleLinks links)
+                       std::string config_json, std::vector<std::string> models, ConsoleLinks links)
     : web_(web),
       address_(std::move(address)),
       token_(std::move(token)),
@@ -84,7 +84,7 @@ WebConsole::WebConsole(const config::WebConfig& web, ListenAddress address, std:
       links_(std::move(links)),
       server_(std::make_unique<httplib::Server>()),
       history_(static_cast<std::size_t>(web.history_s * web.stream_hz)),
-      parameters_(parameters) {
+      models_(std::move(models)) {
     install_routes();
 }
 
@@ -157,7 +157,7 @@ ConsoleCounters WebConsole::counters() const {
 // At the stream rate: the rings drained into one decimated frame, the edges kept; the engine asked for a
 // state twice a second.
 void WebConsole::produce() {
-    StreamDecimator decimator(parameters_);
+    StreamDecimator decimator(models_);
     std::string frame;
     std::vector<std::string> edges;
     const auto period = std::chrono::duration<double>(1.0 / web_.stream_hz);

@@ -45,7 +45,7 @@ struct ConsoleCounters {
 class WebConsole {
   public:
     WebConsole(const config::WebConfig& web, ListenAddress address, std::string token, std::string config_json,
-               std::size_t parameters, ConsoleLinks links);
+               std::vector<std::string> models, ConsoleLinks links);
     ~WebConsole();
     WebConsole(const WebConsole&) = delete;
     WebConsole& operator=(const WebConsole&) = delete;
@@ -81,7 +81,7 @@ class WebConsole {
     std::uint64_t state_version_ = 0;
     std::uint64_t ended_clients_ = 0;  // connected clients that have been sent the end
     ConsoleCounters counters_;
-    std::size_t parameters_;
+    std::vector<std::string> models_;  // the parameters' models, in /api/config order
     std::atomic<bool> stopping_{false};
     std::thread listener_, producer_;
 };

@@ -57,6 +57,17 @@ void WebFeed::on_fault(std::string_view name, std::string_view target, bool acti
 
 StreamDecimator::StreamDecimator(std::size_t parameters) : latest_(parameters) {}
 
+StreamDecimator::StreamDecimator(const std::vector<std::string>& models) : latest_(models.size()) {
+    for (std::size_t i = 0; i < models.size(); ++i) {
+        auto& l = latest_[i];
+        l.axis = validate::position_axis(models[i]);
+        if (l.axis == validate::PositionAxis::none) continue;
+        // As ctl's status table: a latitude at its own reference, a longitude at its sensor's latitude's.
+        const auto own = std::find(models.begin(), models.end(), validate::latitude_model_of(models[i]));
+        l.latitude = l.axis == validate::PositionAxis::latitude ? i : static_cast<std::size_t>(own - models.begin());
+    }
+}
+
 void StreamDecimator::absorb(const SampleSlot& s) {
     if (s.parameter >= latest_.size()) return;
     auto& l = latest_[s.parameter];
@@ -82,7 +93,14 @@ void StreamDecimator::frame_json(std::string& out) {
         const auto& s = l.last;
         out += '[';
         for (double v : {s.measured, s.reference, s.sigma, s.residual, s.ratio}) number(out, v), out += ',';
-        fmt::format_to(std::back_inserter(out), "{},{}]", l.worst, s.reasons);
+        fmt::format_to(std::back_inserter(out), "{},{}", l.worst, s.reasons);
+        if (l.axis != validate::PositionAxis::none) {
+            const bool known = l.latitude < latest_.size() && latest_[l.latitude].seen;
+            out += ',';
+            number(out, known ? validate::metres_per_degree(l.axis, latest_[l.latitude].last.reference)
+                              : std::nan(""));
+        }
+        out += ']';
         l.worst = s.health;
     }
     out += "]}";

@@ -10,6 +10,7 @@
 
 #include "bridge/engine/observer.hpp"
 #include "bridge/record/spsc_ring.hpp"
+#include "bridge/validate/ground_distance.hpp"
 
 namespace hilgate::web {
 
@@ -55,12 +56,16 @@ class WebFeed final : public engine::RunObserver {
 
 // Many samples in, one frame per stream tick out: each parameter's latest values, and the worst health
 // it had since the last frame (a SUSPECT blip between two frames still shows). Console thread only.
+// A latitude or longitude parameter's array carries an 8th number, its metres per degree on the ground
+// (validate::metres_per_degree at its latitude, null while that is unknown), so the page shows residuals
+// and sigmas in metres as ctl's status table and the report do.
 class StreamDecimator {
   public:
     explicit StreamDecimator(std::size_t parameters);
+    explicit StreamDecimator(const std::vector<std::string>& models);  // the parameters' models, in order
     void absorb(const SampleSlot& s);
-    // {"t":T,"p":[[measured,reference,sigma,residual,ratio,health,reasons],...]} (null for NaN and for a
-    // parameter with no sample yet); resets the worst health to the latest.
+    // {"t":T,"p":[[measured,reference,sigma,residual,ratio,health,reasons(,metres_per_degree)],...]} (null
+    // for NaN and for a parameter with no sample yet); resets the worst health to the latest.
     void frame_json(std::string& out);
     std::uint64_t absorbed() const { return absorbed_; }
 
@@ -69,6 +74,8 @@ class StreamDecimator {
         SampleSlot last;
         std::uint8_t worst = 0;
         bool seen = false;
+        validate::PositionAxis axis = validate::PositionAxis::none;
+        std::size_t latitude = 0;  // the parameter whose reference is this one's latitude (none: not found)
     };
     std::vector<Latest> latest_;
     double t_s_ = 0;

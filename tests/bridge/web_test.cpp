@@ -118,6 +118,32 @@ TEST_CASE("web: decimation keeps the latest values and the worst health between 
     CHECK(d.absorbed() == 3);
 }
 
+TEST_CASE("web: latitude and longitude frames carry their metres per degree (ctl's status table's metres)") {
+    StreamDecimator d(std::vector<std::string>{"gnss.latitude_deg", "gnss.longitude_deg", "adc.tas_mps",
+                                               "ins.longitude_deg"});
+    SampleSlot s;
+    s.parameter = 1, s.t_s = 1.0, s.measured = 8.0001, s.reference = 8.0, s.residual = 1e-4, s.sigma = 2e-5;
+    d.absorb(s);  // a longitude before its latitude: no scale yet
+    std::string out;
+    d.frame_json(out);
+    auto j = nlohmann::json::parse(out);
+    REQUIRE(j["p"][1].size() == 8);
+    CHECK(j["p"][1][7].is_null());
+    s.parameter = 0, s.measured = 45.0001, s.reference = 45.0, s.residual = 1e-4;
+    d.absorb(s);
+    s.parameter = 2, s.measured = 50, s.reference = 50;
+    d.absorb(s);
+    s.parameter = 3, s.measured = 8.0, s.reference = 8.0;
+    d.absorb(s);
+    d.frame_json(out);
+    j = nlohmann::json::parse(out);
+    // WGS-84 at 45 degrees (published degree lengths): 111,132.0 m of latitude, 78,846.8 m of longitude.
+    CHECK(j["p"][0][7].get<double>() == doctest::Approx(111132.0).epsilon(1e-5));
+    CHECK(j["p"][1][7].get<double>() == doctest::Approx(78846.8).epsilon(1e-5));
+    CHECK(j["p"][2].size() == 7);  // not a position
+    CHECK(j["p"][3][7].is_null());  // ins has no latitude parameter on this bench
+}
+
 TEST_CASE("web: the history ring with a cursor per client") {
     StreamHistory h(4);
     std::uint64_t skipped = 0;

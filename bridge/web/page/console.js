@@ -15,6 +15,16 @@
   const $ = (s) => document.querySelector(s);
   const el = (tag, cls, text) => { const e = document.createElement(tag); if (cls) e.className = cls; if (text !== undefined) e.textContent = text; return e; };
   const fmt = (v) => v === null || v === undefined || Number.isNaN(v) ? '–' : Math.abs(v) >= 1e5 || (v !== 0 && Math.abs(v) < 1e-3) ? v.toExponential(3) : v.toFixed(Math.abs(v) >= 100 ? 1 : 3);
+  const none = (v) => v === null || v === undefined || Number.isNaN(v);
+  // Latitude and longitude as ctl's status table shows them: positions to 1e-6 degrees, residual and σ in
+  // metres on the ground (the frame's metres per degree), in degrees while the latitude is not known yet.
+  function cell(p, key) {
+    const v = p[key];
+    if (!p.position || none(v)) return fmt(v);
+    if (key === 'measured' || key === 'reference') return v.toFixed(6);
+    if (key === 'residual' || key === 'sigma') return none(p.perDegree) ? v.toFixed(7) : (v * p.perDegree).toFixed(2) + ' m';
+    return fmt(v);
+  }
 
   function reasonsText(bits) {
     const out = [];
@@ -45,16 +55,16 @@
   function value(p, key) {
     switch (key) {
       case 'name': return p.name; case 'why': return p.why; case 'source': return p.source || ''; case 'publish': return p.publish.join(',');
-      case 'health': return p.health; default: return p[key] === null ? -Infinity : p[key];
+      case 'health': return p.health;
+      case 'residual': case 'sigma': return p[key] === null ? -Infinity : p[key] * (p.position && !none(p.perDegree) ? p.perDegree : 1);
+      default: return p[key] === null ? -Infinity : p[key];
     }
   }
 
   function renderTable(reorder) {
     const filter = $('#filter').value.trim().toLowerCase();
     for (const p of params) {
-      p.cells.measured.textContent = fmt(p.measured); p.cells.reference.textContent = fmt(p.reference);
-      p.cells.residual.textContent = fmt(p.residual); p.cells.sigma.textContent = fmt(p.sigma);
-      p.cells.ratio.textContent = fmt(p.ratio);
+      for (const key of ['measured', 'reference', 'residual', 'sigma', 'ratio']) p.cells[key].textContent = cell(p, key);
       p.cells.health.textContent = p.seen ? HEALTH[p.health] : '–';
       p.cells.health.className = 'text health health-' + (p.seen ? HEALTH[p.health] : 'none');
       p.cells.why.textContent = p.why;
@@ -109,8 +119,9 @@
     f.p.forEach((v, i) => {
       const p = params[i];
       if (!p || !v) return;
-      const [m, r, s, res, ratio, h, reasons] = v;
-      Object.assign(p, { measured: m, reference: r, sigma: s, residual: res, ratio, health: h, why: reasonsText(reasons), seen: true });
+      const [m, r, s, res, ratio, h, reasons, perDegree] = v;
+      Object.assign(p, { measured: m, reference: r, sigma: s, residual: res, ratio, health: h, why: reasonsText(reasons), seen: true,
+                         position: v.length > 7, perDegree });
       const last = p.healthRows[p.healthRows.length - 1];
       if (!last || last[1] !== h) p.healthRows.push([f.t, h]);
       if (p.healthRows.length > 4000) p.healthRows.splice(0, 1000);
