@@ -113,6 +113,22 @@ try:
     print("web console: 18 parameters shown")
     wait.until(lambda d: health(tas) == "OK")
 
+    # Latitude and longitude residuals and sigmas in metres, as ctl's status table (snapshot) shows them.
+    positions = [p["name"] for p in config["parameters"] if p["model"].endswith(("latitude_deg", "longitude_deg"))]
+    cells_js = """return arguments[0].map((n) => { const r = document.querySelector(`#params tr[data-name="${n}"]`);
+        return [r.querySelector('td.residual').textContent, r.querySelector('td.sigma').textContent]; });"""
+    shown = wait.until(lambda d: (lambda c: c if all(x.endswith(" m") for row in c for x in row) else None)(
+        d.execute_script(cells_js, positions)))
+    snapshot = json.loads(subprocess.run([hilgate, "ctl", os.path.join(bench_dir, "control.sock"), "snapshot"],
+                                         capture_output=True, text=True, timeout=10).stdout)["text"]
+    for name, (residual, sigma) in zip(positions, shown):
+        row = next(l.split() for l in snapshot.splitlines() if l.startswith(name + " "))
+        check(re.fullmatch(r"-?\d+\.\d\d m", residual) and row[4] == "m" and row[6] == "m",
+              f"{name}: the page's residual '{residual}', ctl's row {row}")
+        check(abs(float(sigma[:-2]) - float(row[5])) <= 0.1 * float(row[5]),
+              f"{name}: the page's sigma {sigma}, ctl's {row[5]} m")
+    print("web console: positions in metres:", dict(zip(positions, shown)))
+
     # Inject a bias on the true airspeed from the fault panel, as a user does.
     target = driver.find_element(By.ID, "f-target")
     target.clear()
