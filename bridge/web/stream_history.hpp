@@ -10,6 +10,26 @@
 
 namespace hilgate::web {
 
+// Every health and fault edge of the run, as sent to each client that connects, up to `limit`; the ones
+// after it are neither kept nor sent, and counted (the web observer's `edges_not_kept` in ctl status).
+// Guarded like StreamHistory.
+class EdgeLog {
+  public:
+    explicit EdgeLog(std::size_t limit) : limit_(limit) {}
+    void add(std::string edge) {
+        if (edges_.size() < limit_) edges_.push_back(std::move(edge));
+        else ++not_kept_;
+    }
+    std::size_t size() const { return edges_.size(); }
+    const std::string& at(std::size_t i) const { return edges_[i]; }
+    std::uint64_t not_kept() const { return not_kept_; }
+
+  private:
+    std::size_t limit_;
+    std::vector<std::string> edges_;
+    std::uint64_t not_kept_ = 0;
+};
+
 class StreamHistory {
   public:
     explicit StreamHistory(std::size_t capacity) : frames_(capacity ? capacity : 1) {}

@@ -84,6 +84,7 @@ WebConsole::WebConsole(const config::WebConfig& web, ListenAddress address, std:
       links_(std::move(links)),
       server_(std::make_unique<httplib::Server>()),
       history_(static_cast<std::size_t>(web.history_s * web.stream_hz)),
+      edges_(kMaxEdges),
       models_(std::move(models)) {
     install_routes();
 }
@@ -151,6 +152,8 @@ ConsoleCounters WebConsole::counters() const {
     const std::lock_guard lock(mutex_);
     ConsoleCounters c = counters_;
     c.dropped = feed_.dropped();
+    c.edges = edges_.size();
+    c.edges_not_kept = edges_.not_kept();
     return c;
 }
 
@@ -178,9 +181,9 @@ void WebConsole::produce() {
         if (fresh || !edges.empty()) {
             const std::lock_guard lock(mutex_);
             if (fresh) history_.push(frame), ++counters_.frames;
-            for (auto& e : edges)
-                if (edges_.size() < kMaxEdges) edges_.push_back(std::move(e));
+            for (auto& e : edges) edges_.add(std::move(e));
             edges.clear();
+            feed_.set_edges_not_kept(edges_.not_kept());
         }
         changed_.notify_all();
         if (const auto now = std::chrono::steady_clock::now(); now >= next_state && end_.empty()) {
@@ -202,7 +205,7 @@ bool WebConsole::serve_stream(Client& c, const std::function<bool(const char*, s
                    state_version_ != c.state_version || (!end_.empty() && !c.end_sent);
         });
         if (stopping_) return false;
-        for (; c.edges_sent < edges_.size(); ++c.edges_sent) sse(out, "edge", edges_[c.edges_sent]);
+        for (; c.edges_sent < edges_.size(); ++c.edges_sent) sse(out, "edge", edges_.at(c.edges_sent));
         c.cursor = history_.resume(c.cursor, c.caught_up, kMaxLagFrames, counters_.skipped);
         const std::uint64_t until = std::min(history_.next(), c.cursor + kBatchFrames);
         for (; c.cursor < until; ++c.cursor) sse(out, "frame", history_.at(c.cursor));

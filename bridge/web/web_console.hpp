@@ -39,6 +39,8 @@ struct ConsoleCounters {
     std::uint64_t clients_total = 0;  // and since the start
     std::uint64_t skipped = 0;        // frames slow clients never got (jumped to the newest)
     std::uint64_t dropped = 0;        // samples and edges the rings refused (console thread behind)
+    std::uint64_t edges = 0;          // edges kept (and sent to every client), at most 4,096
+    std::uint64_t edges_not_kept = 0; // and the ones after those
     std::uint64_t refused = 0;        // requests answered 403
 };
 
@@ -76,7 +78,7 @@ class WebConsole {
     mutable std::mutex mutex_;  // guards what follows (console threads only, never the engine's)
     std::condition_variable changed_;
     StreamHistory history_;
-    std::vector<std::string> edges_;  // every health and fault edge (capped)
+    EdgeLog edges_;  // every health and fault edge, up to kMaxEdges
     std::string state_, end_;
     std::uint64_t state_version_ = 0;
     std::uint64_t ended_clients_ = 0;  // connected clients that have been sent the end

@@ -55,6 +55,13 @@ void WebFeed::on_fault(std::string_view name, std::string_view target, bool acti
     if (!edges_.push(slot)) dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 
+bool WebFeed::status(engine::ObserverStatus& out) const {
+    out.name = "web";
+    out.state = "serving";
+    out.counters = {{"dropped", dropped()}, {"edges_not_kept", edges_not_kept_.load(std::memory_order_relaxed)}};
+    return true;
+}
+
 StreamDecimator::StreamDecimator(std::size_t parameters) : latest_(parameters) {}
 
 StreamDecimator::StreamDecimator(const std::vector<std::string>& models) : latest_(models.size()) {

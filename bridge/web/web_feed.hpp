@@ -47,11 +47,16 @@ class WebFeed final : public engine::RunObserver {
     template <class F>
     std::size_t drain_edges(F&& f) { return edges_.drain(edges_.capacity(), f); }
     std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
+    // The console's edges past its log's limit (EdgeLog::not_kept), for the status.
+    void set_edges_not_kept(std::uint64_t n) { edges_not_kept_.store(n, std::memory_order_relaxed); }
+
+    // "web" in ctl status (and so in /api/status): what the rings refused, the edges not kept. Engine thread.
+    bool status(engine::ObserverStatus& out) const override;
 
   private:
     record::SpscRing<SampleSlot> samples_;
     record::SpscRing<EdgeSlot> edges_;
-    std::atomic<std::uint64_t> dropped_{0};
+    std::atomic<std::uint64_t> dropped_{0}, edges_not_kept_{0};
 };
 
 // Many samples in, one frame per stream tick out: each parameter's latest values, and the worst health

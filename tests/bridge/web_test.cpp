@@ -1,13 +1,17 @@
 // The web console's pure parts: the listen address, the Host / Origin / token rules, the stream's
-// decimation and its history ring with per-client cursors.
+// decimation, its history ring with per-client cursors and its edge log; and the edge log's limit counted
+// through a running console.
 #include <doctest/doctest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "bridge/web/stream_history.hpp"
 #include "bridge/web/web_access.hpp"
+#include "bridge/web/web_console.hpp"
 #include "bridge/web/web_feed.hpp"
 
 using namespace hilgate::web;
@@ -167,6 +171,45 @@ TEST_CASE("web: the history ring with a cursor per client") {
     skipped = 0;
     CHECK(h.resume(0, true, 10, skipped) == 2);
     CHECK(skipped == 2);
+}
+
+TEST_CASE("web: the edge log keeps its limit and counts the edges after it") {
+    EdgeLog log(4096);
+    for (int i = 0; i < 4096 + 7; ++i) log.add("e" + std::to_string(i));
+    CHECK(log.size() == 4096);
+    CHECK(log.at(4095) == "e4095");
+    CHECK(log.not_kept() == 7);
+}
+
+TEST_CASE("web: a running console counts the edges past 4,096 in the web observer's status (ctl status)") {
+    hilgate::config::WebConfig web;
+    web.port = 0;
+    WebConsole console(web, {"127.0.0.1", 0}, std::string(32, 'a'), "{}", {"adc.tas_mps"}, ConsoleLinks{});
+    console.start();
+    auto* feed = console.feed();
+    // In batches the edge ring (1,024) holds, each drained by the console before the next.
+    const int batch = 1000, batches = 5;
+    for (int b = 0; b < batches; ++b) {
+        for (int i = 0; i < batch; ++i) feed->on_fault("bias adc.tas_mps", "adc.tas_mps", i % 2 == 0, b * batch + i);
+        const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);  // a guard, not a measure
+        while (console.counters().edges + console.counters().edges_not_kept < std::uint64_t(b + 1) * batch &&
+               std::chrono::steady_clock::now() < until)
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    const auto c = console.counters();
+    CHECK(c.dropped == 0);
+    CHECK(c.edges == 4096);
+    CHECK(c.edges_not_kept == batch * batches - 4096);
+    hilgate::engine::ObserverStatus status;
+    REQUIRE(feed->status(status));
+    CHECK(status.name == "web");
+    const auto counter = [&](std::string_view name) {
+        for (const auto& [n, v] : status.counters)
+            if (n == name) return v;
+        return ~std::uint64_t{0};
+    };
+    CHECK(counter("edges_not_kept") == batch * batches - 4096);
+    CHECK(counter("dropped") == 0);
 }
 
 TEST_CASE("web: the feed copies into its rings and counts what they refuse") {
