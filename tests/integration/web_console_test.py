@@ -178,21 +178,34 @@ try:
     check(printed and shown == "run ended: " + printed[1], f"the page says '{shown}', the demo {printed and printed[0]}")
     print(f"web console: '{shown}', hilgate exited {rc}")
 
-    # 18 parameters x 10 minutes of plots, fed at 20 Hz while the frame rate is counted.
-    fps = driver.execute_async_script("""
-        const done = arguments[arguments.length - 1], c = window.hilgateConsole;
+    # 18 parameters x 10 minutes of plots, fed at 20 Hz while the frame rate is counted; then the same with the
+    # plots hidden, and the floor: an empty page in the same browser (what this machine's chromium does at all).
+    feed_js = """
+        const done = arguments[arguments.length - 1], c = window.hilgateConsole, hide = arguments[0];
         const frame = (t) => ({t, p: Array.from({length: 18}, (_, i) =>
             [Math.sin(t / 30 + i) * 100, Math.sin(t / 30 + i) * 100 + 1, 2, 1, 0.04, t % 97 < 3 ? 2 : 0, 0])});
-        let t = 10000;
+        let t = window.fedUntil || 10000;
         for (let k = 0; k < 12000; ++k) c.onFrame(frame(t += 0.05));
+        document.querySelector('#plots').hidden = hide;
         const live = setInterval(() => c.onFrame(frame(t += 0.05)), 50);
-        c.measureFps(2000).then(() => c.measureFps(8000)).then((fps) => { clearInterval(live); done([fps, c.points()]); });
-    """)
-    fps, points = fps
-    print(f"web console: {fps:.1f} frames/s (requestAnimationFrame) with 18 parameters x 10 min "
-          f"(54 plots of {points} points), fed at 20 Hz, headless chromium on this machine")
+        c.measureFps(2000).then(() => c.measureFps(8000)).then((fps) => {
+            clearInterval(live); window.fedUntil = t; done([fps, c.points()]); });
+    """
+    fps, points = driver.execute_async_script(feed_js, False)
+    hidden, _ = driver.execute_async_script(feed_js, True)
     errors = [e["message"] for e in driver.get_log("browser") if e["level"] == "SEVERE" or "Content Security" in e["message"]]
     check(not errors, f"{len(errors)} errors in the browser's log, the first: {errors[:3]}")
+    driver.get("about:blank")
+    floor = driver.execute_async_script("""
+        const done = arguments[arguments.length - 1]; let n = 0, t0 = null;
+        const tick = (t) => { if (t0 === null) t0 = t; ++n; if (t - t0 < 8000) requestAnimationFrame(tick); else done(n * 1000 / (t - t0)); };
+        setTimeout(() => requestAnimationFrame(tick), 2000);
+    """)
+    with open("/proc/loadavg") as f:
+        load = f.read().split()[0]
+    print(f"web console: {fps:.1f} frames/s (requestAnimationFrame) with 18 parameters x 10 min (54 plots of {points} "
+          f"points), fed at 20 Hz; {hidden:.1f} with the plots hidden; floor (an empty page) {floor:.1f}; "
+          f"ratio {fps / floor:.2f}; headless chromium on this machine, load average {load}")
 finally:
     if driver:
         driver.quit()
