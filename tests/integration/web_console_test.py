@@ -180,19 +180,38 @@ try:
 
     # 18 parameters x 10 minutes of plots, fed at 20 Hz while the frame rate is counted; then the same with the
     # plots hidden, and the floor: an empty page in the same browser (what this machine's chromium does at all).
-    feed_js = """
-        const done = arguments[arguments.length - 1], c = window.hilgateConsole, hide = arguments[0];
-        const frame = (t) => ({t, p: Array.from({length: 18}, (_, i) =>
+    fill_js = """
+        const c = window.hilgateConsole, mode = arguments[0];
+        window.frameAt = (t) => ({t, p: Array.from({length: 18}, (_, i) =>
             [Math.sin(t / 30 + i) * 100, Math.sin(t / 30 + i) * 100 + 1, 2, 1, 0.04, t % 97 < 3 ? 2 : 0, 0])});
-        let t = window.fedUntil || 10000;
-        for (let k = 0; k < 12000; ++k) c.onFrame(frame(t += 0.05));
-        document.querySelector('#plots').hidden = hide;
-        const live = setInterval(() => c.onFrame(frame(t += 0.05)), 50);
-        c.measureFps(2000).then(() => c.measureFps(8000)).then((fps) => {
-            clearInterval(live); window.fedUntil = t; done([fps, c.points()]); });
+        window.fedUntil = window.fedUntil || 10000;
+        for (let k = 0; k < 12000; ++k) c.onFrame(frameAt(window.fedUntil += 0.05));
+        document.querySelector('#plots').style.display = mode === 'hidden' ? 'none' : '';
+        if (mode === 'plots') document.querySelector('#plots').scrollIntoView();
+        else window.scrollTo(0, 0);
+        window.live = setInterval(() => c.onFrame(frameAt(window.fedUntil += 0.05)), 50);
+        return [...document.querySelectorAll('#plots .card')].filter((e) => {
+            const r = e.getBoundingClientRect(); return r.bottom > 0 && r.top < innerHeight && r.height > 0; }).length;
     """
-    fps, points = driver.execute_async_script(feed_js, False)
-    hidden, _ = driver.execute_async_script(feed_js, True)
+    measure_js = """const done = arguments[arguments.length - 1], c = window.hilgateConsole;
+        c.measureFps(2000).then(() => c.measureFps(8000)).then((fps) => { clearInterval(window.live); done([fps, c.points()]); });"""
+    driver.execute_cdp_cmd("Performance.enable", {})
+
+    def main_thread_ms():  # the renderer's main-thread time (tasks, of which script), ms
+        m = {m["name"]: m["value"] for m in driver.execute_cdp_cmd("Performance.getMetrics", {})["metrics"]}
+        return m["TaskDuration"] * 1000, m["ScriptDuration"] * 1000
+
+    def measure(mode):
+        cards = driver.execute_script(fill_js, mode)
+        time.sleep(2)  # the frame rate's warm-up: the page is fed and redraws meanwhile
+        (task0, script0), t0 = main_thread_ms(), time.monotonic()
+        fps, points = driver.execute_async_script(measure_js)
+        (task1, script1), dt = main_thread_ms(), time.monotonic() - t0
+        return fps, points, cards, (task1 - task0) / dt, (script1 - script0) / dt
+
+    fps, points, top_cards, top_task, top_script = measure("top")
+    plots, _, plot_cards, plots_task, plots_script = measure("plots")
+    hidden, _, _, hidden_task, hidden_script = measure("hidden")
     errors = [e["message"] for e in driver.get_log("browser") if e["level"] == "SEVERE" or "Content Security" in e["message"]]
     check(not errors, f"{len(errors)} errors in the browser's log, the first: {errors[:3]}")
     driver.get("about:blank")
@@ -203,9 +222,12 @@ try:
     """)
     with open("/proc/loadavg") as f:
         load = f.read().split()[0]
-    print(f"web console: {fps:.1f} frames/s (requestAnimationFrame) with 18 parameters x 10 min (54 plots of {points} "
-          f"points), fed at 20 Hz; {hidden:.1f} with the plots hidden; floor (an empty page) {floor:.1f}; "
-          f"ratio {fps / floor:.2f}; headless chromium on this machine, load average {load}")
+    print(f"web console: frames/s (requestAnimationFrame) with 18 parameters x 10 min (54 plots of {points} points) "
+          f"fed at 20 Hz: {fps:.1f} at the page's top ({top_cards} of 18 plot cards on screen), {plots:.1f} scrolled "
+          f"to the plots ({plot_cards} on screen), {hidden:.1f} with the plots hidden; floor (an empty page) "
+          f"{floor:.1f}; ratios {fps / floor:.2f}, {plots / floor:.2f}, {hidden / floor:.2f}; main thread "
+          f"{top_task:.0f}, {plots_task:.0f}, {hidden_task:.0f} ms/s (script {top_script:.0f}, {plots_script:.0f}, "
+          f"{hidden_script:.0f}); headless chromium on this machine, load average {load}")
 finally:
     if driver:
         driver.quit()
