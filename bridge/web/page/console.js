@@ -100,17 +100,53 @@
       const h = el('h3', null, p.name + ' '); h.appendChild(el('span', null, p.model + ', k = ' + p.k)); card.appendChild(h);
       const divs = [el('div', 'plot'), el('div', 'plot small'), el('div', 'plot small')];
       for (const d of divs) card.appendChild(d);
-      $('#plots').appendChild(card); p.card = card;
+      $('#plots').appendChild(card); p.card = card; p.inView = false;
       p.graphs = [
         new Dygraph(divs[0], [[0, null, null]], Object.assign({}, base, { labels: ['t', 'measured', 'reference ± kσ'], customBars: true, colors: ['#1f5fbf', '#888'] })),
         new Dygraph(divs[1], [[0, null, null, null]], Object.assign({}, base, { labels: ['t', 'residual', '+kσ', '−kσ'], colors: ['#1f5fbf', '#bbb', '#bbb'] })),
         new Dygraph(divs[2], [[0, null, null]], Object.assign({}, base, { labels: ['t', 'ratio', '1'], colors: ['#8e24aa', '#e53935'], underlayCallback: healthStrip(p) })),
       ];
-      p.graphs.forEach((g, i) => graphs.push({ g, p, i }));
+      p.graphs.forEach((g, i) => graphs.push({ g, p, i, div: divs[i] }));
     }
+    // Only graphs on screen are redrawn: one scrolled into view catches up on its next turn.
+    const seen = new IntersectionObserver((entries) => {
+      for (const e of entries) params.find((p) => p.card === e.target).inView = e.isIntersecting;
+    }, { rootMargin: '100px' });
+    for (const p of params) seen.observe(p.card);
   }
 
   function trim(a) { if (a.length > cap + 100) a.splice(0, a.length - cap); }
+
+  // What a graph draws: per two pixel columns, the rows with the lowest and the highest value (peaks stay),
+  // in time order; a redraw's cost grows faster than its points (dygraphs on a 2-vCPU VM: 1,500 points 17 ms,
+  // 400 points 2.5 ms). Zoomed, the window shown is thinned on its own, so zooming in still shows detail.
+  function thin(rows, from, to, buckets, out) {
+    const n = to - from;
+    if (n <= 2 * buckets) { for (let i = from; i < to; ++i) out.push(rows[i]); return; }
+    const at = (r) => { const v = Array.isArray(r[1]) ? r[1][1] : r[1]; return v === null ? NaN : v; };
+    for (let b = 0; b < buckets; ++b) {
+      const lo = from + Math.floor(b * n / buckets), hi = from + Math.floor((b + 1) * n / buckets);
+      let min = -1, max = -1;
+      for (let i = lo; i < hi; ++i) {
+        const v = at(rows[i]);
+        if (Number.isNaN(v)) continue;
+        if (min < 0 || v < at(rows[min])) min = i;
+        if (max < 0 || v > at(rows[max])) max = i;
+      }
+      if (min < 0) { out.push(rows[lo]); continue; }  // all null: the gap stays
+      out.push(rows[Math.min(min, max)]);
+      if (max !== min) out.push(rows[Math.max(min, max)]);
+    }
+  }
+  function shown(g, rows, width) {
+    const buckets = Math.max(50, Math.floor(width / 2)), out = [];
+    if (!g.isZoomed('x') || rows.length === 0) { thin(rows, 0, rows.length, buckets, out); return out; }
+    const [x0, x1] = g.xAxisRange();
+    let a = 0; while (a < rows.length && rows[a][0] < x0) ++a;
+    let b = a; while (b < rows.length && rows[b][0] <= x1) ++b;
+    thin(rows, 0, a, buckets, out); thin(rows, a, b, buckets, out); thin(rows, b, rows.length, buckets, out);
+    return out;
+  }
 
   // One stream frame (public: the browser test feeds synthetic ones to measure the frame rate).
   function onFrame(f) {
@@ -169,14 +205,14 @@
   function frameLoop() {
     const now = performance.now();
     if (now - lastTable > 200) { renderTable(false); lastTable = now; }
-    // Graphs redrawn round-robin, each at most once a second, one per animation frame: the page stays
-    // responsive with 54 graphs of 10 minutes, and a graph shows new data within a second or so.
+    // Graphs on screen redrawn round-robin, each at most once a second, one per animation frame: the page
+    // stays responsive with 54 graphs of 10 minutes, and a graph shows new data within a second or so.
     for (let tries = 0; tries < graphs.length; ++tries) {
       const item = graphs[redrawAt++ % graphs.length];
-      if (!item.p.dirty || !item.p.dirty[item.i] || item.p.card.hidden || now - (item.at || 0) < 1000) continue;
+      if (!item.p.dirty || !item.p.dirty[item.i] || !item.p.inView || now - (item.at || 0) < 1000) continue;
       item.p.dirty[item.i] = false;
       item.at = now;
-      item.g.updateOptions({ file: item.p.rows[item.i] });
+      item.g.updateOptions({ file: shown(item.g, item.p.rows[item.i], item.div.clientWidth) });
       break;
     }
     requestAnimationFrame(frameLoop);
