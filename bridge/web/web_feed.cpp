@@ -13,10 +13,15 @@ namespace hilgate::web {
 
 namespace {
 
-void number(std::string& out, double v) {
+void number(std::string& out, double v, int digits = 7) {
     if (!std::isfinite(v)) out += "null";
-    else fmt::format_to(std::back_inserter(out), "{:.7g}", v);
+    else fmt::format_to(std::back_inserter(out), "{:.{}g}", v, digits);
 }
+
+// Significant digits in a frame, what the page's table shows: values and references to 7 (latitudes and
+// longitudes to 9: 1e-6 degrees, as ctl's table); sigma, residual and ratio to 5 (the table's 3 decimals
+// below 100, 1 above), a position's to 7 (centimetres up to ~1 km).
+constexpr int kValueDigits = 7, kPositionDigits = 9, kSpreadDigits = 5, kPositionSpreadDigits = 7;
 
 }  // namespace
 
@@ -99,13 +104,18 @@ void StreamDecimator::frame_json(std::string& out) {
         }
         const auto& s = l.last;
         out += '[';
-        for (double v : {s.measured, s.reference, s.sigma, s.residual, s.ratio}) number(out, v), out += ',';
+        const bool position = l.axis != validate::PositionAxis::none;
+        number(out, s.measured, position ? kPositionDigits : kValueDigits), out += ',';
+        number(out, s.reference, position ? kPositionDigits : kValueDigits), out += ',';
+        for (double v : {s.sigma, s.residual}) number(out, v, position ? kPositionSpreadDigits : kSpreadDigits), out += ',';
+        number(out, s.ratio, kSpreadDigits), out += ',';
         fmt::format_to(std::back_inserter(out), "{},{}", l.worst, s.reasons);
         if (l.axis != validate::PositionAxis::none) {
             const bool known = l.latitude < latest_.size() && latest_[l.latitude].seen;
             out += ',';
-            number(out, known ? validate::metres_per_degree(l.axis, latest_[l.latitude].last.reference)
-                              : std::nan(""));
+            number(out,
+                   known ? validate::metres_per_degree(l.axis, latest_[l.latitude].last.reference) : std::nan(""),
+                   kValueDigits);
         }
         out += ']';
         l.worst = s.health;
