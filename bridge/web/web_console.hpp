@@ -40,7 +40,7 @@ struct ConsoleCounters {
     std::uint64_t skipped = 0;        // frames slow clients never got (jumped to the newest)
     std::uint64_t dropped = 0;        // samples and edges the rings refused (console thread behind)
     std::uint64_t edges = 0;          // edges kept (and sent to every client), at most 4,096
-    std::uint64_t edges_not_kept = 0; // and the ones after those
+    std::uint64_t edges_not_kept = 0;  // and the ones after those
     std::uint64_t refused = 0;        // requests answered 403
 };
 

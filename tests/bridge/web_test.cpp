@@ -133,9 +133,9 @@ TEST_CASE("web: latitude and longitude frames carry their metres per degree (ctl
     auto j = nlohmann::json::parse(out);
     REQUIRE(j["p"][1].size() == 8);
     CHECK(j["p"][1][7].is_null());
-    s.parameter = 0, s.measured = 45.0001, s.reference = 45.0, s.residual = 1e-4;
+    s.parameter = 0, s.measured = 45.0001234, s.reference = 45.0, s.residual = 1e-4;
     d.absorb(s);
-    s.parameter = 2, s.measured = 50, s.reference = 50;
+    s.parameter = 2, s.measured = 50, s.reference = 50, s.ratio = 0.123456789;
     d.absorb(s);
     s.parameter = 3, s.measured = 8.0, s.reference = 8.0;
     d.absorb(s);
@@ -145,6 +145,9 @@ TEST_CASE("web: latitude and longitude frames carry their metres per degree (ctl
     CHECK(j["p"][0][7].get<double>() == doctest::Approx(111132.0).epsilon(1e-5));
     CHECK(j["p"][1][7].get<double>() == doctest::Approx(78846.8).epsilon(1e-5));
     CHECK(j["p"][2].size() == 7);  // not a position
+    // Digits: a position's value to 9 (1e-6 degrees, as the table shows it), a ratio to 5.
+    CHECK(j["p"][0][0].get<double>() == doctest::Approx(45.0001234).epsilon(1e-10));
+    CHECK(j["p"][2][4].get<double>() == 0.12346);
     CHECK(j["p"][3][7].is_null());  // ins has no latitude parameter on this bench
 }
 
