@@ -76,7 +76,7 @@ struct WebConsole::Client {
 };
 
 WebConsole::WebConsole(const config::WebConfig& web, ListenAddress address, std::string token,
-                       std::string config_json, std::size_t parameters, ConsoleLinks links)
+                       std::string config_json, std::vector<std::string> models, ConsoleLinks links)
     : web_(web),
       address_(std::move(address)),
       token_(std::move(token)),
@@ -84,7 +84,8 @@ WebConsole::WebConsole(const config::WebConfig& web, ListenAddress address, std:
       links_(std::move(links)),
       server_(std::make_unique<httplib::Server>()),
       history_(static_cast<std::size_t>(web.history_s * web.stream_hz)),
-      parameters_(parameters) {
+      edges_(kMaxEdges),
+      models_(std::move(models)) {
     install_routes();
 }
 
@@ -151,13 +152,15 @@ ConsoleCounters WebConsole::counters() const {
     const std::lock_guard lock(mutex_);
     ConsoleCounters c = counters_;
     c.dropped = feed_.dropped();
+    c.edges = edges_.size();
+    c.edges_not_kept = edges_.not_kept();
     return c;
 }
 
 // At the stream rate: the rings drained into one decimated frame, the edges kept; the engine asked for a
 // state twice a second.
 void WebConsole::produce() {
-    StreamDecimator decimator(parameters_);
+    StreamDecimator decimator(models_);
     std::string frame;
     std::vector<std::string> edges;
     const auto period = std::chrono::duration<double>(1.0 / web_.stream_hz);
@@ -178,9 +181,9 @@ void WebConsole::produce() {
         if (fresh || !edges.empty()) {
             const std::lock_guard lock(mutex_);
             if (fresh) history_.push(frame), ++counters_.frames;
-            for (auto& e : edges)
-                if (edges_.size() < kMaxEdges) edges_.push_back(std::move(e));
+            for (auto& e : edges) edges_.add(std::move(e));
             edges.clear();
+            feed_.set_edges_not_kept(edges_.not_kept());
         }
         changed_.notify_all();
         if (const auto now = std::chrono::steady_clock::now(); now >= next_state && end_.empty()) {
@@ -202,7 +205,7 @@ bool WebConsole::serve_stream(Client& c, const std::function<bool(const char*, s
                    state_version_ != c.state_version || (!end_.empty() && !c.end_sent);
         });
         if (stopping_) return false;
-        for (; c.edges_sent < edges_.size(); ++c.edges_sent) sse(out, "edge", edges_[c.edges_sent]);
+        for (; c.edges_sent < edges_.size(); ++c.edges_sent) sse(out, "edge", edges_.at(c.edges_sent));
         c.cursor = history_.resume(c.cursor, c.caught_up, kMaxLagFrames, counters_.skipped);
         const std::uint64_t until = std::min(history_.next(), c.cursor + kBatchFrames);
         for (; c.cursor < until; ++c.cursor) sse(out, "frame", history_.at(c.cursor));

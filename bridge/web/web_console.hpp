@@ -39,13 +39,15 @@ struct ConsoleCounters {
     std::uint64_t clients_total = 0;  // and since the start
     std::uint64_t skipped = 0;        // frames slow clients never got (jumped to the newest)
     std::uint64_t dropped = 0;        // samples and edges the rings refused (console thread behind)
+    std::uint64_t edges = 0;          // edges kept (and sent to every client), at most 4,096
+    std::uint64_t edges_not_kept = 0;  // and the ones after those
     std::uint64_t refused = 0;        // requests answered 403
 };
 
 class WebConsole {
   public:
     WebConsole(const config::WebConfig& web, ListenAddress address, std::string token, std::string config_json,
-               std::size_t parameters, ConsoleLinks links);
+               std::vector<std::string> models, ConsoleLinks links);
     ~WebConsole();
     WebConsole(const WebConsole&) = delete;
     WebConsole& operator=(const WebConsole&) = delete;
@@ -76,12 +78,12 @@ class WebConsole {
     mutable std::mutex mutex_;  // guards what follows (console threads only, never the engine's)
     std::condition_variable changed_;
     StreamHistory history_;
-    std::vector<std::string> edges_;  // every health and fault edge (capped)
+    EdgeLog edges_;  // every health and fault edge, up to kMaxEdges
     std::string state_, end_;
     std::uint64_t state_version_ = 0;
     std::uint64_t ended_clients_ = 0;  // connected clients that have been sent the end
     ConsoleCounters counters_;
-    std::size_t parameters_;
+    std::vector<std::string> models_;  // the parameters' models, in /api/config order
     std::atomic<bool> stopping_{false};
     std::thread listener_, producer_;
 };

@@ -1,13 +1,17 @@
 // The web console's pure parts: the listen address, the Host / Origin / token rules, the stream's
-// decimation and its history ring with per-client cursors.
+// decimation, its history ring with per-client cursors and its edge log; and the edge log's limit counted
+// through a running console.
 #include <doctest/doctest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "bridge/web/stream_history.hpp"
 #include "bridge/web/web_access.hpp"
+#include "bridge/web/web_console.hpp"
 #include "bridge/web/web_feed.hpp"
 
 using namespace hilgate::web;
@@ -118,6 +122,35 @@ TEST_CASE("web: decimation keeps the latest values and the worst health between 
     CHECK(d.absorbed() == 3);
 }
 
+TEST_CASE("web: latitude and longitude frames carry their metres per degree (ctl's status table's metres)") {
+    StreamDecimator d(std::vector<std::string>{"gnss.latitude_deg", "gnss.longitude_deg", "adc.tas_mps",
+                                               "ins.longitude_deg"});
+    SampleSlot s;
+    s.parameter = 1, s.t_s = 1.0, s.measured = 8.0001, s.reference = 8.0, s.residual = 1e-4, s.sigma = 2e-5;
+    d.absorb(s);  // a longitude before its latitude: no scale yet
+    std::string out;
+    d.frame_json(out);
+    auto j = nlohmann::json::parse(out);
+    REQUIRE(j["p"][1].size() == 8);
+    CHECK(j["p"][1][7].is_null());
+    s.parameter = 0, s.measured = 45.0001234, s.reference = 45.0, s.residual = 1e-4;
+    d.absorb(s);
+    s.parameter = 2, s.measured = 50, s.reference = 50, s.ratio = 0.123456789;
+    d.absorb(s);
+    s.parameter = 3, s.measured = 8.0, s.reference = 8.0;
+    d.absorb(s);
+    d.frame_json(out);
+    j = nlohmann::json::parse(out);
+    // WGS-84 at 45 degrees (published degree lengths): 111,132.0 m of latitude, 78,846.8 m of longitude.
+    CHECK(j["p"][0][7].get<double>() == doctest::Approx(111132.0).epsilon(1e-5));
+    CHECK(j["p"][1][7].get<double>() == doctest::Approx(78846.8).epsilon(1e-5));
+    CHECK(j["p"][2].size() == 7);  // not a position
+    // Digits: a position's value to 9 (1e-6 degrees, as the table shows it), a ratio to 5.
+    CHECK(j["p"][0][0].get<double>() == doctest::Approx(45.0001234).epsilon(1e-10));
+    CHECK(j["p"][2][4].get<double>() == 0.12346);
+    CHECK(j["p"][3][7].is_null());  // ins has no latitude parameter on this bench
+}
+
 TEST_CASE("web: the history ring with a cursor per client") {
     StreamHistory h(4);
     std::uint64_t skipped = 0;
@@ -141,6 +174,45 @@ TEST_CASE("web: the history ring with a cursor per client") {
     skipped = 0;
     CHECK(h.resume(0, true, 10, skipped) == 2);
     CHECK(skipped == 2);
+}
+
+TEST_CASE("web: the edge log keeps its limit and counts the edges after it") {
+    EdgeLog log(4096);
+    for (int i = 0; i < 4096 + 7; ++i) log.add("e" + std::to_string(i));
+    CHECK(log.size() == 4096);
+    CHECK(log.at(4095) == "e4095");
+    CHECK(log.not_kept() == 7);
+}
+
+TEST_CASE("web: a running console counts the edges past 4,096 in the web observer's status (ctl status)") {
+    hilgate::config::WebConfig web;
+    web.port = 0;
+    WebConsole console(web, {"127.0.0.1", 0}, std::string(32, 'a'), "{}", {"adc.tas_mps"}, ConsoleLinks{});
+    console.start();
+    auto* feed = console.feed();
+    // In batches the edge ring (1,024) holds, each drained by the console before the next.
+    const int batch = 1000, batches = 5;
+    for (int b = 0; b < batches; ++b) {
+        for (int i = 0; i < batch; ++i) feed->on_fault("bias adc.tas_mps", "adc.tas_mps", i % 2 == 0, b * batch + i);
+        const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);  // a guard, not a measure
+        while (console.counters().edges + console.counters().edges_not_kept < std::uint64_t(b + 1) * batch &&
+               std::chrono::steady_clock::now() < until)
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    const auto c = console.counters();
+    CHECK(c.dropped == 0);
+    CHECK(c.edges == 4096);
+    CHECK(c.edges_not_kept == batch * batches - 4096);
+    hilgate::engine::ObserverStatus status;
+    REQUIRE(feed->status(status));
+    CHECK(status.name == "web");
+    const auto counter = [&](std::string_view name) {
+        for (const auto& [n, v] : status.counters)
+            if (n == name) return v;
+        return ~std::uint64_t{0};
+    };
+    CHECK(counter("edges_not_kept") == batch * batches - 4096);
+    CHECK(counter("dropped") == 0);
 }
 
 TEST_CASE("web: the feed copies into its rings and counts what they refuse") {

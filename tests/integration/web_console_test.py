@@ -113,6 +113,22 @@ try:
     print("web console: 18 parameters shown")
     wait.until(lambda d: health(tas) == "OK")
 
+    # Latitude and longitude residuals and sigmas in metres, as ctl's status table (snapshot) shows them.
+    positions = [p["name"] for p in config["parameters"] if p["model"].endswith(("latitude_deg", "longitude_deg"))]
+    cells_js = """return arguments[0].map((n) => { const r = document.querySelector(`#params tr[data-name="${n}"]`);
+        return [r.querySelector('td.residual').textContent, r.querySelector('td.sigma').textContent]; });"""
+    shown = wait.until(lambda d: (lambda c: c if all(x.endswith(" m") for row in c for x in row) else None)(
+        d.execute_script(cells_js, positions)))
+    snapshot = json.loads(subprocess.run([hilgate, "ctl", os.path.join(bench_dir, "control.sock"), "snapshot"],
+                                         capture_output=True, text=True, timeout=10).stdout)["text"]
+    for name, (residual, sigma) in zip(positions, shown):
+        row = next(l.split() for l in snapshot.splitlines() if l.startswith(name + " "))
+        check(re.fullmatch(r"-?\d+\.\d\d m", residual) and row[4] == "m" and row[6] == "m",
+              f"{name}: the page's residual '{residual}', ctl's row {row}")
+        check(abs(float(sigma[:-2]) - float(row[5])) <= 0.1 * float(row[5]),
+              f"{name}: the page's sigma {sigma}, ctl's {row[5]} m")
+    print("web console: positions in metres:", dict(zip(positions, shown)))
+
     # Inject a bias on the true airspeed from the fault panel, as a user does.
     target = driver.find_element(By.ID, "f-target")
     target.clear()
@@ -162,21 +178,56 @@ try:
     check(printed and shown == "run ended: " + printed[1], f"the page says '{shown}', the demo {printed and printed[0]}")
     print(f"web console: '{shown}', hilgate exited {rc}")
 
-    # 18 parameters x 10 minutes of plots, fed at 20 Hz while the frame rate is counted.
-    fps = driver.execute_async_script("""
-        const done = arguments[arguments.length - 1], c = window.hilgateConsole;
-        const frame = (t) => ({t, p: Array.from({length: 18}, (_, i) =>
+    # 18 parameters x 10 minutes of plots, fed at 20 Hz while the frame rate is counted; then the same with the
+    # plots hidden, and the floor: an empty page in the same browser (what this machine's chromium does at all).
+    fill_js = """
+        const c = window.hilgateConsole, mode = arguments[0];
+        window.frameAt = (t) => ({t, p: Array.from({length: 18}, (_, i) =>
             [Math.sin(t / 30 + i) * 100, Math.sin(t / 30 + i) * 100 + 1, 2, 1, 0.04, t % 97 < 3 ? 2 : 0, 0])});
-        let t = 10000;
-        for (let k = 0; k < 12000; ++k) c.onFrame(frame(t += 0.05));
-        const live = setInterval(() => c.onFrame(frame(t += 0.05)), 50);
-        c.measureFps(2000).then(() => c.measureFps(8000)).then((fps) => { clearInterval(live); done([fps, c.points()]); });
-    """)
-    fps, points = fps
-    print(f"web console: {fps:.1f} frames/s (requestAnimationFrame) with 18 parameters x 10 min "
-          f"(54 plots of {points} points), fed at 20 Hz, headless chromium on this machine")
+        window.fedUntil = window.fedUntil || 10000;
+        for (let k = 0; k < 12000; ++k) c.onFrame(frameAt(window.fedUntil += 0.05));
+        document.querySelector('#plots').style.display = mode === 'hidden' ? 'none' : '';
+        if (mode === 'plots') document.querySelector('#plots').scrollIntoView();
+        else window.scrollTo(0, 0);
+        window.live = setInterval(() => c.onFrame(frameAt(window.fedUntil += 0.05)), 50);
+        return [...document.querySelectorAll('#plots .card')].filter((e) => {
+            const r = e.getBoundingClientRect(); return r.bottom > 0 && r.top < innerHeight && r.height > 0; }).length;
+    """
+    measure_js = """const done = arguments[arguments.length - 1], c = window.hilgateConsole;
+        c.measureFps(2000).then(() => c.measureFps(8000)).then((fps) => { clearInterval(window.live); done([fps, c.points()]); });"""
+    driver.execute_cdp_cmd("Performance.enable", {})
+
+    def main_thread_ms():  # the renderer's main-thread time (tasks, of which script), ms
+        m = {m["name"]: m["value"] for m in driver.execute_cdp_cmd("Performance.getMetrics", {})["metrics"]}
+        return m["TaskDuration"] * 1000, m["ScriptDuration"] * 1000
+
+    def measure(mode):
+        cards = driver.execute_script(fill_js, mode)
+        time.sleep(2)  # the frame rate's warm-up: the page is fed and redraws meanwhile
+        (task0, script0), t0 = main_thread_ms(), time.monotonic()
+        fps, points = driver.execute_async_script(measure_js)
+        (task1, script1), dt = main_thread_ms(), time.monotonic() - t0
+        return fps, points, cards, (task1 - task0) / dt, (script1 - script0) / dt
+
+    fps, points, top_cards, top_task, top_script = measure("top")
+    plots, _, plot_cards, plots_task, plots_script = measure("plots")
+    hidden, _, _, hidden_task, hidden_script = measure("hidden")
     errors = [e["message"] for e in driver.get_log("browser") if e["level"] == "SEVERE" or "Content Security" in e["message"]]
     check(not errors, f"{len(errors)} errors in the browser's log, the first: {errors[:3]}")
+    driver.get("about:blank")
+    floor = driver.execute_async_script("""
+        const done = arguments[arguments.length - 1]; let n = 0, t0 = null;
+        const tick = (t) => { if (t0 === null) t0 = t; ++n; if (t - t0 < 8000) requestAnimationFrame(tick); else done(n * 1000 / (t - t0)); };
+        setTimeout(() => requestAnimationFrame(tick), 2000);
+    """)
+    with open("/proc/loadavg") as f:
+        load = f.read().split()[0]
+    print(f"web console: frames/s (requestAnimationFrame) with 18 parameters x 10 min (54 plots of {points} points) "
+          f"fed at 20 Hz: {fps:.1f} at the page's top ({top_cards} of 18 plot cards on screen), {plots:.1f} scrolled "
+          f"to the plots ({plot_cards} on screen), {hidden:.1f} with the plots hidden; floor (an empty page) "
+          f"{floor:.1f}; ratios {fps / floor:.2f}, {plots / floor:.2f}, {hidden / floor:.2f}; main thread "
+          f"{top_task:.0f}, {plots_task:.0f}, {hidden_task:.0f} ms/s (script {top_script:.0f}, {plots_script:.0f}, "
+          f"{hidden_script:.0f}); headless chromium on this machine, load average {load}")
 finally:
     if driver:
         driver.quit()

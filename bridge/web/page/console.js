@@ -15,6 +15,16 @@
   const $ = (s) => document.querySelector(s);
   const el = (tag, cls, text) => { const e = document.createElement(tag); if (cls) e.className = cls; if (text !== undefined) e.textContent = text; return e; };
   const fmt = (v) => v === null || v === undefined || Number.isNaN(v) ? '–' : Math.abs(v) >= 1e5 || (v !== 0 && Math.abs(v) < 1e-3) ? v.toExponential(3) : v.toFixed(Math.abs(v) >= 100 ? 1 : 3);
+  const none = (v) => v === null || v === undefined || Number.isNaN(v);
+  // Latitude and longitude as ctl's status table shows them: positions to 1e-6 degrees, residual and σ in
+  // metres on the ground (the frame's metres per degree), in degrees while the latitude is not known yet.
+  function cell(p, key) {
+    const v = p[key];
+    if (!p.position || none(v)) return fmt(v);
+    if (key === 'measured' || key === 'reference') return v.toFixed(6);
+    if (key === 'residual' || key === 'sigma') return none(p.perDegree) ? v.toFixed(7) : (v * p.perDegree).toFixed(2) + ' m';
+    return fmt(v);
+  }
 
   function reasonsText(bits) {
     const out = [];
@@ -45,16 +55,16 @@
   function value(p, key) {
     switch (key) {
       case 'name': return p.name; case 'why': return p.why; case 'source': return p.source || ''; case 'publish': return p.publish.join(',');
-      case 'health': return p.health; default: return p[key] === null ? -Infinity : p[key];
+      case 'health': return p.health;
+      case 'residual': case 'sigma': return p[key] === null ? -Infinity : p[key] * (p.position && !none(p.perDegree) ? p.perDegree : 1);
+      default: return p[key] === null ? -Infinity : p[key];
     }
   }
 
   function renderTable(reorder) {
     const filter = $('#filter').value.trim().toLowerCase();
     for (const p of params) {
-      p.cells.measured.textContent = fmt(p.measured); p.cells.reference.textContent = fmt(p.reference);
-      p.cells.residual.textContent = fmt(p.residual); p.cells.sigma.textContent = fmt(p.sigma);
-      p.cells.ratio.textContent = fmt(p.ratio);
+      for (const key of ['measured', 'reference', 'residual', 'sigma', 'ratio']) p.cells[key].textContent = cell(p, key);
       p.cells.health.textContent = p.seen ? HEALTH[p.health] : '–';
       p.cells.health.className = 'text health health-' + (p.seen ? HEALTH[p.health] : 'none');
       p.cells.why.textContent = p.why;
@@ -90,17 +100,53 @@
       const h = el('h3', null, p.name + ' '); h.appendChild(el('span', null, p.model + ', k = ' + p.k)); card.appendChild(h);
       const divs = [el('div', 'plot'), el('div', 'plot small'), el('div', 'plot small')];
       for (const d of divs) card.appendChild(d);
-      $('#plots').appendChild(card); p.card = card;
+      $('#plots').appendChild(card); p.card = card; p.inView = false;
       p.graphs = [
         new Dygraph(divs[0], [[0, null, null]], Object.assign({}, base, { labels: ['t', 'measured', 'reference ± kσ'], customBars: true, colors: ['#1f5fbf', '#888'] })),
         new Dygraph(divs[1], [[0, null, null, null]], Object.assign({}, base, { labels: ['t', 'residual', '+kσ', '−kσ'], colors: ['#1f5fbf', '#bbb', '#bbb'] })),
         new Dygraph(divs[2], [[0, null, null]], Object.assign({}, base, { labels: ['t', 'ratio', '1'], colors: ['#8e24aa', '#e53935'], underlayCallback: healthStrip(p) })),
       ];
-      p.graphs.forEach((g, i) => graphs.push({ g, p, i }));
+      p.graphs.forEach((g, i) => graphs.push({ g, p, i, div: divs[i] }));
     }
+    // Only graphs on screen are redrawn: one scrolled into view catches up on its next turn.
+    const seen = new IntersectionObserver((entries) => {
+      for (const e of entries) params.find((p) => p.card === e.target).inView = e.isIntersecting;
+    }, { rootMargin: '100px' });
+    for (const p of params) seen.observe(p.card);
   }
 
   function trim(a) { if (a.length > cap + 100) a.splice(0, a.length - cap); }
+
+  // What a graph draws: per two pixel columns, the rows with the lowest and the highest value (peaks stay),
+  // in time order; a redraw's cost grows faster than its points (dygraphs on a 2-vCPU VM: 1,500 points 17 ms,
+  // 400 points 2.5 ms). Zoomed, the window shown is thinned on its own, so zooming in still shows detail.
+  function thin(rows, from, to, buckets, out) {
+    const n = to - from;
+    if (n <= 2 * buckets) { for (let i = from; i < to; ++i) out.push(rows[i]); return; }
+    const at = (r) => { const v = Array.isArray(r[1]) ? r[1][1] : r[1]; return v === null ? NaN : v; };
+    for (let b = 0; b < buckets; ++b) {
+      const lo = from + Math.floor(b * n / buckets), hi = from + Math.floor((b + 1) * n / buckets);
+      let min = -1, max = -1;
+      for (let i = lo; i < hi; ++i) {
+        const v = at(rows[i]);
+        if (Number.isNaN(v)) continue;
+        if (min < 0 || v < at(rows[min])) min = i;
+        if (max < 0 || v > at(rows[max])) max = i;
+      }
+      if (min < 0) { out.push(rows[lo]); continue; }  // all null: the gap stays
+      out.push(rows[Math.min(min, max)]);
+      if (max !== min) out.push(rows[Math.max(min, max)]);
+    }
+  }
+  function shown(g, rows, width) {
+    const buckets = Math.max(50, Math.floor(width / 2)), out = [];
+    if (!g.isZoomed('x') || rows.length === 0) { thin(rows, 0, rows.length, buckets, out); return out; }
+    const [x0, x1] = g.xAxisRange();
+    let a = 0; while (a < rows.length && rows[a][0] < x0) ++a;
+    let b = a; while (b < rows.length && rows[b][0] <= x1) ++b;
+    thin(rows, 0, a, buckets, out); thin(rows, a, b, buckets, out); thin(rows, b, rows.length, buckets, out);
+    return out;
+  }
 
   // One stream frame (public: the browser test feeds synthetic ones to measure the frame rate).
   function onFrame(f) {
@@ -109,8 +155,9 @@
     f.p.forEach((v, i) => {
       const p = params[i];
       if (!p || !v) return;
-      const [m, r, s, res, ratio, h, reasons] = v;
-      Object.assign(p, { measured: m, reference: r, sigma: s, residual: res, ratio, health: h, why: reasonsText(reasons), seen: true });
+      const [m, r, s, res, ratio, h, reasons, perDegree] = v;
+      Object.assign(p, { measured: m, reference: r, sigma: s, residual: res, ratio, health: h, why: reasonsText(reasons), seen: true,
+                         position: v.length > 7, perDegree });
       const last = p.healthRows[p.healthRows.length - 1];
       if (!last || last[1] !== h) p.healthRows.push([f.t, h]);
       if (p.healthRows.length > 4000) p.healthRows.splice(0, 1000);
@@ -158,14 +205,14 @@
   function frameLoop() {
     const now = performance.now();
     if (now - lastTable > 200) { renderTable(false); lastTable = now; }
-    // Graphs redrawn round-robin, each at most once a second, one per animation frame: the page stays
-    // responsive with 54 graphs of 10 minutes, and a graph shows new data within a second or so.
+    // Graphs on screen redrawn round-robin, each at most once a second, one per animation frame: the page
+    // stays responsive with 54 graphs of 10 minutes, and a graph shows new data within a second or so.
     for (let tries = 0; tries < graphs.length; ++tries) {
       const item = graphs[redrawAt++ % graphs.length];
-      if (!item.p.dirty || !item.p.dirty[item.i] || item.p.card.hidden || now - (item.at || 0) < 1000) continue;
+      if (!item.p.dirty || !item.p.dirty[item.i] || !item.p.inView || now - (item.at || 0) < 1000) continue;
       item.p.dirty[item.i] = false;
       item.at = now;
-      item.g.updateOptions({ file: item.p.rows[item.i] });
+      item.g.updateOptions({ file: shown(item.g, item.p.rows[item.i], item.div.clientWidth) });
       break;
     }
     requestAnimationFrame(frameLoop);
