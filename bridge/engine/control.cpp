@@ -23,64 +23,6 @@ using Json = nlohmann::ordered_json;
 
 Json error(const std::string& message) { return Json{{"ok", false}, {"error", message}}; }
 
-Json status_json(const Engine& e) {
-    Json params = Json::array();
-    for (const auto& c : e.channels()) {
-        const auto& v = c.validator();
-        params.push_back({{"name", c.config().name},
-                          {"health", validate::to_string(v.health())},
-                          {"reasons", validate::reasons_text(v.reasons())},
-                          {"measured", c.last_measured()},
-                          {"reference", c.last_expected()},
-                          {"residual", v.residual()},
-                          {"sigma", c.last_sigma()},
-                          {"ratio", v.filtered_ratio()},
-                          {"bias", c.bias().bias()},
-                          {"samples", v.counters().samples},
-                          {"substituted", c.substituted()},
-                          {"fused", c.fused()}});
-    }
-    Json buses = Json::array();
-    std::vector<NamedCounter> counters;
-    for (const auto& p : e.ports()) {
-        counters.clear();
-        p->counters(counters);
-        Json bus{{"name", p->config().name}, {"kind", config::to_string(p->config().kind)}};
-        for (const auto& c : counters) bus[std::string(c.name)] = c.value;
-        buses.push_back(std::move(bus));
-    }
-    Json stimuli = Json::array();
-    for (const auto& d : e.stimuli().devices()) {
-        Json device{{"name", d.config->name}, {"profile", d.config->profile.name},
-                    {"state", stimulus::to_string(d.state)}, {"why", d.why}};
-        Json quantities = Json::array();
-        for (std::size_t i = 0; i < d.quantities.size(); ++i) {
-            const auto& q = d.quantities[i];
-            const auto& pq = d.config->profile.quantities[d.config->quantities[i].profile_index];
-            quantities.push_back({{"name", pq.name}, {"truth", d.config->quantities[i].setpoint},
-                                  {"commanded_si", q.commanded_si}, {"actual_si", q.actual_si},
-                                  {"settle", stimulus::to_string(q.settle)}, {"readbacks", q.readbacks},
-                                  {"not_settled_faults", q.timeouts}});
-        }
-        device["quantities"] = std::move(quantities);
-        if (d.worker)
-            for (const auto& c : stimulus::named_counters(d.worker->counters())) device[std::string(c.name)] = c.value;
-        stimuli.push_back(std::move(device));
-    }
-    Json reply{{"ok", true}, {"t_s", e.now_s()}, {"parameters", params}, {"buses", buses}, {"stimuli", stimuli}};
-    for (const RunObserver* o : e.observers()) {
-        ObserverStatus s;
-        if (!o->status(s)) continue;
-        Json part{{"state", s.state}};
-        if (!s.error.empty()) part["error"] = s.error;
-        for (const auto& [name, text] : s.texts) part[std::string(name)] = text;
-        for (const auto& [name, value] : s.values) part[std::string(name)] = value;
-        for (const auto& [name, value] : s.counters) part[std::string(name)] = value;
-        reply[s.name] = std::move(part);
-    }
-    return reply;
-}
-
 // "target=adc.cas_mps type=bias value=5 for_s=30" -> a [[fault]] table, times made absolute from now.
 Json inject(Engine& e, std::string_view args) {
     std::string toml_text = "[[fault]]\n";
@@ -122,6 +64,80 @@ Json inject(Engine& e, std::string_view args) {
 
 }  // namespace
 
+Json status_json(const Engine& e, bool parameters) {
+    Json reply{{"ok", true}, {"t_s", e.now_s()}};
+    Json params = Json::array();
+    for (const auto& c : e.channels()) {
+        if (!parameters) break;
+        const auto& v = c.validator();
+        params.push_back({{"name", c.config().name},
+                          {"health", validate::to_string(v.health())},
+                          {"reasons", validate::reasons_text(v.reasons())},
+                          {"measured", c.last_measured()},
+                          {"reference", c.last_expected()},
+                          {"residual", v.residual()},
+                          {"sigma", c.last_sigma()},
+                          {"ratio", v.filtered_ratio()},
+                          {"bias", c.bias().bias()},
+                          {"samples", v.counters().samples},
+                          {"substituted", c.substituted()},
+                          {"fused", c.fused()}});
+    }
+    Json buses = Json::array();
+    std::vector<NamedCounter> counters;
+    for (const auto& p : e.ports()) {
+        counters.clear();
+        p->counters(counters);
+        Json bus{{"name", p->config().name}, {"kind", config::to_string(p->config().kind)}};
+        for (const auto& c : counters) bus[std::string(c.name)] = c.value;
+        buses.push_back(std::move(bus));
+    }
+    Json stimuli = Json::array();
+    for (const auto& d : e.stimuli().devices()) {
+        Json device{{"name", d.config->name}, {"profile", d.config->profile.name},
+                    {"state", stimulus::to_string(d.state)}, {"why", d.why}};
+        Json quantities = Json::array();
+        for (std::size_t i = 0; i < d.quantities.size(); ++i) {
+            const auto& q = d.quantities[i];
+            const auto& pq = d.config->profile.quantities[d.config->quantities[i].profile_index];
+            quantities.push_back({{"name", pq.name}, {"truth", d.config->quantities[i].setpoint},
+                                  {"commanded_si", q.commanded_si}, {"actual_si", q.actual_si},
+                                  {"settle", stimulus::to_string(q.settle)}, {"readbacks", q.readbacks},
+                                  {"not_settled_faults", q.timeouts}});
+        }
+        device["quantities"] = std::move(quantities);
+        if (d.worker)
+            for (const auto& c : stimulus::named_counters(d.worker->counters())) device[std::string(c.name)] = c.value;
+        stimuli.push_back(std::move(device));
+    }
+    if (parameters) reply["parameters"] = std::move(params);
+    reply["buses"] = std::move(buses);
+    reply["stimuli"] = std::move(stimuli);
+    for (const RunObserver* o : e.observers()) {
+        ObserverStatus s;
+        if (!o->status(s)) continue;
+        Json part{{"state", s.state}};
+        if (!s.error.empty()) part["error"] = s.error;
+        for (const auto& [name, text] : s.texts) part[std::string(name)] = text;
+        for (const auto& [name, value] : s.values) part[std::string(name)] = value;
+        for (const auto& [name, value] : s.counters) part[std::string(name)] = value;
+        reply[s.name] = std::move(part);
+    }
+    return reply;
+}
+
+Json faults_json(const Engine& e) {
+    Json faults = Json::array();
+    for (const auto& w : e.campaign().windows())
+        faults.push_back({{"name", w.name},
+                          {"target", w.target},
+                          {"type", w.type},
+                          {"start_s", w.start_s},
+                          {"end_s", std::isinf(w.end_s) ? Json(nullptr) : Json(w.end_s)},
+                          {"active", e.now_s() >= w.start_s && e.now_s() < w.end_s}});
+    return faults;
+}
+
 std::string handle_control(Engine& e, std::string_view request) {
     while (!request.empty() && (request.back() == '\n' || request.back() == '\r')) request.remove_suffix(1);
     const auto space = request.find(' ');
@@ -131,15 +147,7 @@ std::string handle_control(Engine& e, std::string_view request) {
     if (verb == "status") {
         reply = status_json(e);
     } else if (verb == "list") {
-        Json faults = Json::array();
-        for (const auto& w : e.campaign().windows())
-            faults.push_back({{"name", w.name},
-                              {"target", w.target},
-                              {"type", w.type},
-                              {"start_s", w.start_s},
-                              {"end_s", std::isinf(w.end_s) ? Json(nullptr) : Json(w.end_s)},
-                              {"active", e.now_s() >= w.start_s && e.now_s() < w.end_s}});
-        reply = Json{{"ok", true}, {"t_s", e.now_s()}, {"faults", faults}};
+        reply = Json{{"ok", true}, {"t_s", e.now_s()}, {"faults", faults_json(e)}};
     } else if (verb == "inject") {
         reply = inject(e, rest);
     } else if (verb == "clear") {

@@ -8,6 +8,7 @@
 //   clear               removes every fault injected at run time
 //   snapshot            the full status table as text
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 
@@ -17,6 +18,11 @@ class Engine;
 class EventLoop;
 
 std::string handle_control(Engine& engine, std::string_view request);
+
+// The replies' parts as JSON (engine thread). Without `parameters` (hundreds on a big bench, the costly part),
+// status is the buses, stimuli and observers: the web console's state twice a second, beside its stream.
+nlohmann::ordered_json status_json(const Engine& engine, bool parameters = true);
+nlohmann::ordered_json faults_json(const Engine& engine);  // list's "faults"
 
 // Listens on `path` and serves requests from the loop; the socket file is removed on destruction.
 class ControlServer {

@@ -13,8 +13,9 @@ namespace hilgate::web {
 
 std::string state_json(engine::Engine& e) {
     using Json = nlohmann::ordered_json;
-    const Json status = Json::parse(engine::handle_control(e, "status"));
-    const Json list = Json::parse(engine::handle_control(e, "list"));
+    // Built here, on the frame path's thread, twice a second: no parameters (the stream has them) and no
+    // text parsed back. On a bench of 556 parameters the whole status took ~2 ms of that thread, and its
+    // parse as much again: that was the console's p99 cost.
     const auto summary = engine::summarise(e);
     Json detections = Json::array();
     for (const auto& f : summary.faults) {
@@ -31,8 +32,8 @@ std::string state_json(engine::Engine& e) {
     Json alarms = Json::array();
     for (const auto& a : summary.false_alarms)
         alarms.push_back({{"parameter", a.parameter}, {"t_s", a.t_s}, {"reasons", a.reasons}});
-    return Json{{"status", status},
-                {"faults", list["faults"]},
+    return Json{{"status", engine::status_json(e, false)},
+                {"faults", engine::faults_json(e)},
                 {"detections", detections},
                 {"false_alarms", alarms},
                 {"verdict", summary.verdict()}}
