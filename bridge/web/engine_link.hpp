@@ -11,8 +11,8 @@
 
 namespace hilgate::web {
 
-// {"status": <ctl status>, "faults": <ctl list's faults>, "detections": [...], "verdict": "PASS"}
-// (engine thread).
+// {"status": <ctl status without its parameters>, "faults": <ctl list's faults>, "detections": [...],
+// "verdict": "PASS"} (engine thread; small: the stream's frames carry the parameters).
 std::string state_json(engine::Engine& e);
 
 // The console for `web` on engine `e`, its feed added as an observer, bound and started. Throws
