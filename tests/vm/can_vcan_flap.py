@@ -8,7 +8,9 @@ At the end (the run stopped with SIGINT, exit 0): every frame the emulated node 
 bridge (candump's count = frames_in, but for the last tick's frame); a frame the kernel accepted just before a
 down may be flushed with it (sent and counted, never on the wire): the sender's count minus candump's, at most
 one per down, and for the sensor's frames exactly the bridge's `lost` (a gap in the message codes)."""
-import json, os, signal, socket, sqlite3, subprocess, sys, time
+import os, signal, sqlite3, subprocess, sys, time
+
+from vmlib import RunWatch, ctl_status
 
 CYCLES = int(os.environ.get("HILGATE_VCAN_CYCLES", "50"))
 HILGATE = os.environ["HILGATE"]
@@ -50,16 +52,7 @@ def fail(msg):
 
 
 def status():
-    s = socket.socket(socket.AF_UNIX)
-    s.settimeout(10)
-    s.connect(f"{D}/control.sock")
-    s.sendall(b"status\n")
-    data = b""
-    while chunk := s.recv(65536):
-        data += chunk
-    s.close()
-    st = json.loads(data)
-    return {b["name"]: b for b in st["buses"]}
+    return {b["name"]: b for b in ctl_status(f"{D}/control.sock")["buses"]}
 
 
 def main():
@@ -73,20 +66,7 @@ def main():
     run = subprocess.Popen([HILGATE, "run", f"{D}/bench.toml", "--no-status", "--record", f"{D}/run.db"],
                            stdout=subprocess.PIPE, stderr=err, text=True)
 
-    def until(what, cond, timeout_s=60):
-        deadline = time.monotonic() + timeout_s
-        while True:
-            if run.poll() is not None:
-                fail(f"hilgate run exited ({run.returncode}) waiting for {what}: {open(f'{D}/err').read()[-2000:]}")
-            try:
-                b = status()
-                if cond(b):
-                    return b
-            except (OSError, ValueError):
-                pass
-            if time.monotonic() > deadline:
-                fail(f"no {what} within {timeout_s} s")
-            time.sleep(0.05)
+    until = RunWatch(run, f"{D}/err", status, fail).until
 
     def ip(state):
         subprocess.run(["ip", "link", "set", "vcan0", state], check=True)

@@ -16,6 +16,8 @@ frames per unplug are cut short (framing errors), none while plugged in.
 """
 import json, os, signal, socket, subprocess, sys, threading, time
 
+from vmlib import RunWatch, a429_cobs_frame, ctl_status
+
 RUN = os.environ["HILGATE_VM_RUN"]
 CYCLES = int(os.environ.get("HILGATE_REPLUG_CYCLES", "100"))
 RATE_HZ = 100
@@ -31,19 +33,8 @@ def word_of(seq):
     return w | (0 if bin(w).count("1") % 2 else 1 << 31)  # odd parity
 
 
-def cobs(data):
-    out, block = bytearray(), bytearray()
-    for b in data:
-        if b == 0:
-            out += bytes([len(block) + 1]) + block
-            block = bytearray()
-        else:
-            block.append(b)
-    return bytes(out + bytes([len(block) + 1]) + block + b"\0")
-
-
 def frame_of(seq):
-    return cobs(((seq * 10000) & 0x7FFFFFFF).to_bytes(4, "little") + word_of(seq).to_bytes(4, "little"))
+    return a429_cobs_frame(word_of(seq), seq * 10000)
 
 
 def put(name, text):  # atomic: the other half never reads a half-written file
@@ -175,16 +166,7 @@ reopen_max_ms = 100
 
 
 def status(sock):
-    s = socket.socket(socket.AF_UNIX)
-    s.settimeout(10)
-    s.connect(sock)
-    s.sendall(b"status\n")
-    data = b""
-    while chunk := s.recv(65536):
-        data += chunk
-    s.close()
-    st = json.loads(data)
-    return next(b for b in st["buses"] if b["name"] == "ftdi-429")
+    return next(b for b in ctl_status(sock)["buses"] if b["name"] == "ftdi-429")
 
 
 def guest():
@@ -202,20 +184,7 @@ def guest():
                            stdout=subprocess.PIPE, stderr=err, text=True)
     sock = f"{d}/control.sock"
 
-    def until(what, cond, timeout_s=60):
-        deadline = time.monotonic() + timeout_s
-        while True:
-            if run.poll() is not None:
-                fail(f"hilgate run exited ({run.returncode}) waiting for {what}: {open(f'{d}/err').read()[-2000:]}")
-            try:
-                b = status(sock)
-                if cond(b):
-                    return b
-            except (OSError, ValueError):
-                pass
-            if time.monotonic() > deadline:
-                fail(f"no {what} within {timeout_s} s")
-            time.sleep(0.05)
+    until = RunWatch(run, f"{d}/err", lambda: status(sock), fail).until
 
     until("the port open", lambda b: b["connected"] == 1, 120)
     put("ack", "open")
