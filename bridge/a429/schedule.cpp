@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "drivers/arinc429/codec.hpp"
+#include "drivers/toml_value.hpp"
 
 namespace hilgate::a429 {
 
@@ -105,7 +106,7 @@ tl::expected<ValueSource, std::string> parse_source(const toml::table& t, const 
 }
 
 tl::expected<unsigned, std::string> parse_ssm(const toml::node& n, const LabelDef& def, const Where& at) {
-    if (auto code = n.value<std::int64_t>()) {
+    if (auto code = toml_value<std::int64_t>(n)) {
         if (*code < 0 || *code > 3) return tl::unexpected(at.error(n, "ssm must be 0..3"));
         return static_cast<unsigned>(*code);
     }

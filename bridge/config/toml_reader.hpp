@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "bridge/config/config_error.hpp"
+#include "drivers/toml_value.hpp"
 
 namespace hilgate::config {
 
@@ -28,10 +29,7 @@ template <class T>
 std::optional<T> get(const toml::table& table, std::string_view key) {
     const toml::node* node = table.get(key);
     if (!node) return std::nullopt;
-    if constexpr (std::is_same_v<T, double>) {
-        if (auto i = node->value_exact<std::int64_t>()) return static_cast<double>(*i);  // 5 is a fine double
-    }
-    auto value = node->value_exact<T>();
+    auto value = toml_value<T>(*node);
     if (!value) fail_at(*node, "'" + std::string(key) + "' has the wrong type");
     return value;
 }

@@ -5,6 +5,8 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "drivers/toml_value.hpp"
+
 namespace hilgate::a429 {
 
 extern const std::string_view kDefaultLabelsToml;
@@ -101,7 +103,7 @@ struct Parser {
     T required(const toml::table& t, std::string_view key) const {
         const toml::node* node = t.get(key);
         if (!node) fail(t, "label entry needs '" + std::string(key) + "'");
-        auto value = node->value<T>();
+        auto value = toml_value<T>(*node);
         if (!value) fail(*node, "'" + std::string(key) + "' has the wrong type");
         return *value;
     }
@@ -110,7 +112,7 @@ struct Parser {
     std::optional<T> optional(const toml::table& t, std::string_view key) const {
         const toml::node* node = t.get(key);
         if (!node) return std::nullopt;
-        auto value = node->value<T>();
+        auto value = toml_value<T>(*node);
         if (!value) fail(*node, "'" + std::string(key) + "' has the wrong type");
         return value;
     }
@@ -162,7 +164,7 @@ struct Parser {
         const toml::array* digits = t.get_as<toml::array>("digits");
         if (!digits || digits->empty()) fail(t, "a bcd label needs digits = [widths, most significant first]");
         for (const auto& d : *digits) {
-            auto width = d.value<std::int64_t>();
+            auto width = toml_value<std::int64_t>(d);
             if (!width || *width < 1 || *width > 4) fail(d, "BCD digit widths are 1..4 bits");
             def.digit_bits.push_back(static_cast<int>(*width));
         }
@@ -180,8 +182,10 @@ struct Parser {
             field.name = required<std::string>(*ft, "name");
             const toml::array* bits = ft->get_as<toml::array>("bits");
             if (!bits || bits->size() != 2) fail(f, "field bits = [lsb, msb]");
-            field.lsb_bit = static_cast<int>((*bits)[0].value<std::int64_t>().value_or(0));
-            field.msb_bit = static_cast<int>((*bits)[1].value<std::int64_t>().value_or(0));
+            const auto lsb = toml_value<std::int64_t>((*bits)[0]), msb = toml_value<std::int64_t>((*bits)[1]);
+            if (!lsb || !msb) fail(f, "field bits = [lsb, msb], two bit numbers");
+            field.lsb_bit = static_cast<int>(*lsb);
+            field.msb_bit = static_cast<int>(*msb);
             if (field.lsb_bit < (def.has_sdi ? 11 : 9) || field.msb_bit > 29 || field.lsb_bit > field.msb_bit)
                 fail(f, "field bits must lie within 11..29 (9..29 without SDI), lsb <= msb");
             def.fields.push_back(std::move(field));

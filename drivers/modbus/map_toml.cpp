@@ -3,6 +3,8 @@
 #include <toml++/toml.h>
 #include <set>
 
+#include "drivers/toml_value.hpp"
+
 namespace hilgate::modbus {
 
 namespace {
@@ -24,7 +26,7 @@ struct Parser {
             if (required) fail(t, "register needs '" + std::string(key) + "'");
             return std::nullopt;
         }
-        auto value = node->value<T>();
+        auto value = toml_value<T>(*node);
         if (!value) fail(*node, "'" + std::string(key) + "' has the wrong type");
         return value;
     }

@@ -211,6 +211,19 @@ TEST_CASE("label files: errors carry file:line") {
                                "f.toml");
     REQUIRE_FALSE(wide.has_value());  // 20 bits reach bit 9: needs sdi = false
     CHECK(wide.error().message.find("sdi = false") != std::string::npos);
+
+    // A float where a whole number goes is refused at its line, however large (toml++'s own conversion of
+    // 1e111 to an integer is undefined: the fuzzer found it).
+    auto huge_bits = LabelDb::parse("[[label]]\nlabel=\"270\"\nequipment=\"a\"\nname=\"d\"\nencoding=\"discrete\"\n"
+                                    "fields = [ { name = \"v\", bits = [1.1e111, 11] } ]\n",
+                                    "f.toml");
+    REQUIRE_FALSE(huge_bits.has_value());
+    CHECK(huge_bits.error().what() == "f.toml:6: field bits = [lsb, msb], two bit numbers");
+    auto float_width = LabelDb::parse("[[label]]\nlabel=\"203\"\nequipment=\"a\"\nname=\"x\"\nencoding=\"bnr\"\n"
+                                      "range=1\nsig_bits=1e111\n",
+                                      "f.toml");
+    REQUIRE_FALSE(float_width.has_value());
+    CHECK(float_width.error().what() == "f.toml:7: 'sig_bits' has the wrong type");
 }
 
 TEST_CASE("round trips over random values for every BNR label") {
