@@ -90,8 +90,15 @@ WebConsole::WebConsole(const config::WebConfig& web, ListenAddress address, std:
 }
 
 WebConsole::~WebConsole() {
-    stopping_ = true;
-    changed_.notify_all();
+    {
+        // Each stream ends its chunked response itself (serve_stream returns false, the provider calls
+        // done()) before the server closes the sockets: a page sees the stream end, not a cut connection
+        // (ERR_INCOMPLETE_CHUNKED_ENCODING). Bounded: a client that stopped reading is not waited for long.
+        std::unique_lock lock(mutex_);
+        stopping_ = true;
+        changed_.notify_all();
+        changed_.wait_for(lock, std::chrono::seconds(1), [this] { return counters_.clients == 0; });
+    }
     server_->stop();
     if (listener_.joinable()) listener_.join();
     if (producer_.joinable()) producer_.join();
