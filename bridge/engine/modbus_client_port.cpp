@@ -121,7 +121,13 @@ void ModbusClientPort::start() {
 }
 
 void ModbusClientPort::stop() {
-    if (poller_) poller_->stop();
+    if (!poller_) return;
+    poller_->stop();
+    // What the poller completed after the loop's last read is counted, not delivered: the run is over, and
+    // values_in + failed_polls + unread_at_stop then account for every register result.
+    poller_->drain([&](const modbus::PollResult& r) {
+        if (r.entry < entries_.size() && !entries_[r.entry].output) ++counters_.unread_at_stop;
+    });
 }
 
 void ModbusClientPort::attach(EventLoop& loop, PortHost& host) {
@@ -188,6 +194,7 @@ void ModbusClientPort::counters(std::vector<NamedCounter>& out) const {
     out.insert(out.end(), {{"values_in", counters_.values_in},
                            {"writes", counters_.writes},
                            {"failed_polls", counters_.failed_polls},
+                           {"unread_at_stop", counters_.unread_at_stop},
                            {"polls", d.polls},
                            {"ok", d.ok},
                            {"exceptions", d.exceptions},

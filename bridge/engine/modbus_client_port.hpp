@@ -19,7 +19,8 @@ namespace hilgate::engine {
 
 struct ModbusClientCounters {
     std::uint64_t values_in = 0;
-    std::uint64_t failed_polls = 0;  // results with a timeout, exception, CRC or decode error (per register)
+    std::uint64_t failed_polls = 0;
+    std::uint64_t unread_at_stop = 0;  // results the poller completed after the loop's last read (run over)  // results with a timeout, exception, CRC or decode error (per register)
     std::uint64_t writes = 0, write_errors = 0;
     std::uint64_t emulated_out = 0;
 };

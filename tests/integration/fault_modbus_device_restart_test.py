@@ -3,7 +3,8 @@
 device goes stale for the bridge (stale_after = 1: its stale result counts in failed_polls), then gives values
 again through a reconnect, and the run goes on. At the end
 the record's counters account for every poll: polls = ok + exceptions + timeouts + CRC errors + other errors +
-connect failures, 50 reconnects, and every value polled reached the bridge (values_in = ok, nothing dropped)."""
+connect failures, 50 reconnects, and every value polled reached the bridge or was counted unread at the stop
+(values_in + unread_at_stop = ok, nothing dropped)."""
 import json, os, signal, sqlite3, subprocess, sys, tempfile, time
 
 from testlib import free_port, wait_for
@@ -80,18 +81,20 @@ source = {{ bus = "device", address = 0, type = "f32", unit = "ft" }}
         fail(f"hilgate run exit {run.returncode}, no clean stop", out)
     c = dict(sqlite3.connect(db).execute("SELECT name, value FROM counters WHERE scope = 'bus:device'"))
     outcomes = ["ok", "exceptions", "timeouts", "crc_errors", "other_errors", "connect_failures"]
-    missing = [k for k in ["polls", "values_in", "failed_polls", "reconnects", "queue_dropped"] + outcomes if k not in c]
+    missing = [k for k in ["polls", "values_in", "unread_at_stop", "failed_polls", "reconnects", "queue_dropped"] + outcomes
+               if k not in c]
     if missing:
         fail(f"counters missing from the record: {missing} (have {c})")
     accounted = sum(c[k] for k in outcomes)
-    print("device counters:", {k: c[k] for k in ["polls", "values_in", "failed_polls", "reconnects"] + outcomes})
+    print("device counters:", {k: c[k] for k in ["polls", "values_in", "unread_at_stop", "failed_polls", "reconnects"] + outcomes})
     if c["polls"] != accounted:
         fail(f"polls {c['polls']} != the outcomes' sum {accounted}")
     if c["reconnects"] < CYCLES:
         fail(f"{c['reconnects']} reconnects for {CYCLES} restarts")
     if c["connect_failures"] + c["timeouts"] + c["other_errors"] == 0:
         fail("the restarts left no failure in the counters")
-    if c["queue_dropped"] != 0 or c["values_in"] != c["ok"]:
-        fail(f"values lost between the poller and the bridge: values_in {c['values_in']}, ok {c['ok']}, "
-             f"queue_dropped {c['queue_dropped']}")
+    # a poll that completed after the loop's last read is counted unread at the stop, not lost
+    if c["queue_dropped"] != 0 or c["values_in"] + c["unread_at_stop"] != c["ok"]:
+        fail(f"values lost between the poller and the bridge: values_in {c['values_in']}, unread at the stop "
+             f"{c['unread_at_stop']}, ok {c['ok']}, queue_dropped {c['queue_dropped']}")
     print(f"modbus device restarted {CYCLES}x: stale and back each time, {c['polls']} polls accounted")
